@@ -1,0 +1,47 @@
+"""The ``standup`` command line: one sub-command per module in COMMANDS."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from standup.exceptions import CheckFailed, InputError
+
+#: Sub-command modules (in standup.cli); each defines ``add_parser(subparsers)`` that sets ``func``.
+COMMANDS = [
+    "model_cmd",
+]
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit code 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="standup", description="Power-aware humanoid stand-up: model, learn, evaluate, check, send.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMANDS:
+        importlib.import_module(f"standup.cli.{name}").add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code (0 ok, 1 a check said no, 2 bad input)."""
+    args = build_parser().parse_args(argv)
+    try:
+        code = args.func(args)
+    except InputError as exc:
+        print(f"standup {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except CheckFailed as exc:
+        print(f"standup {args.command}: check failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"standup {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return 0 if code is None else int(code)

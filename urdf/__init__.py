@@ -1,0 +1,1 @@
+"""The sagittal NAO model files (packaged as standup._urdf)."""

@@ -1,0 +1,1 @@
+"""Browser preview of stand-up routines with meshcat (depends on standup; standup never imports viz)."""
