@@ -1,0 +1,30 @@
+"""Shared test fixtures: the bundled model, paths, and a runner for the command line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+REFERENCE_PARAMS = REPO / "urdf" / "nao_v5_params.json"
+
+
+@pytest.fixture(scope="session")
+def nao():
+    from standup.model import SagittalModel
+
+    return SagittalModel()
+
+
+def run_cli(*args, cwd=None, timeout=600, input=None):
+    """Run ``python -m standup ARGS`` in a subprocess; returns CompletedProcess (text)."""
+    return subprocess.run([sys.executable, "-m", "standup", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd, timeout=timeout, input=input)
+
+
+@pytest.fixture
+def cli():
+    return run_cli
