@@ -11,7 +11,7 @@ from typing import Any
 from standup.exceptions import InputError
 
 #: Dotted keys whose values may take either sign (all other numbers keep their default's sign).
-SIGNED_KEYS: set[str] = set()
+SIGNED_KEYS: set[str] = {"reduce.stand_knee_rad"}
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
 
