@@ -273,7 +273,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
             if np.linalg.norm(local[:3]) > 1e-12 or np.linalg.norm(local[3:]) < 0.5:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) is not revolute")
             axis_b = rot_b.T @ (data.oMi[jid].rotation @ local[3:])
-            if abs(abs(axis_b[1]) - 1.0) > cfg["axis_tolerance"]:
+            if np.hypot(axis_b[0], axis_b[2]) > cfg["axis_tolerance_rad"]:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) turns about {np.round(axis_b, 4).tolist()} "
                                       "at the reference posture, not about the lateral (pitch) axis")
             derived = 1 if axis_b[1] > 0 else -1

@@ -50,6 +50,8 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
     """
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     margin = cfg["limit_margin_rad"]
+    if not 0.0 <= cfg["com_sole_fraction"] <= 1.0:
+        raise InputError("reduce.com_sole_fraction", f"must lie in [0, 1] (0 heel, 1 toe), not {cfg['com_sole_fraction']}")
     target = heel_x + cfg["com_sole_fraction"] * (toe_x - heel_x)
     scan = cfg["posture_scan_points"]
     postures, notes = {}, {}

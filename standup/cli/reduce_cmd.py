@@ -51,7 +51,7 @@ def resolve_inputs(args) -> tuple[Path, Path, Path | None]:
 
 def run(args) -> int:
     from standup.model import SagittalModel
-    from standup.reduce import load_full_robot, reduce_humanoid
+    from standup.reduce import check_leg_chains, load_full_robot, reduce_humanoid
     from standup.reduced_postures import derive_postures
     from standup.reduced_urdf import com_function, postures_text, urdf_bytes
 
@@ -66,6 +66,7 @@ def run(args) -> int:
     urdf, mapping_file, posture_file = resolve_inputs(args)
     mapping = load_mapping(mapping_file)
     posture = load_posture_file(posture_file)
+    check_leg_chains(urdf, mapping)  # before the (slower) mesh loading
     full = load_full_robot(urdf)
     reduced = reduce_humanoid(full, mapping, posture, config)
     document = urdf_bytes(reduced)

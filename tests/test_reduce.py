@@ -1,0 +1,301 @@
+"""standup reduce: the reduced sagittal models of example-robot-data humanoids against their full models."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from standup.cli import main
+from standup.leg_mapping import load_mapping, shipped_mapping_path
+from standup.model import SagittalModel
+from standup.postures import postures_path
+
+ROBOTS = ["talos", "romeo", "icub", "g1"]
+SIDES = ("left", "right")
+JOINTS = ("ankle", "knee", "hip")
+#: iCub's URDF rounds pi/2 to 1.5708 (axes tilted 3.7 urad) and mirrors its legs to 6.4 um: the
+#: one-chain model then differs by ~2e-5 N m out of ~70 N m. The others agree to ~1e-12 N m.
+TORQUE_ATOL_NM = {"icub": 1e-4}
+BODY_ROTATION = {"+x": np.eye(3), "-x": np.diag([-1.0, -1.0, 1.0])}  # sagittal body frame -> robot root frame
+
+
+@lru_cache(maxsize=None)
+def full_robot(name):
+    """The full model as example-robot-data loads it (free-flyer root)."""
+    import example_robot_data
+
+    return example_robot_data.load(name).model
+
+
+@pytest.fixture(scope="module")
+def reduced(tmp_path_factory):
+    """name -> (SagittalModel of the reduced URDF, its postures file as a dict); built once per module."""
+    out = tmp_path_factory.mktemp("reduced")
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            urdf = out / f"{name}_sagittal.urdf"
+            assert main(["reduce", "--robot", name, "--out", str(urdf)]) == 0
+            cache[name] = (SagittalModel(urdf), tomllib.loads(postures_path(urdf).read_text()))
+        return cache[name]
+
+    return get
+
+
+class FullAtSagittalPosture:
+    """The full robot placed at a sagittal posture: both legs' mapped pitch joints set from the reduced
+    angles (full = offset + sign * reduced), the other joints at the reduction's reference posture, and
+    the base placed so that the feet stand flat where the reduced model's foot frame is."""
+
+    def __init__(self, name, reduced_model, record):
+        self.model = full_robot(name)
+        self.data = self.model.createData()
+        self.rec = record["reduction"]
+        self.rot_b = BODY_ROTATION[load_mapping(shipped_mapping_path(name)).forward]
+        self.ids = {s: {j: self.model.getJointId(self.rec["joints"][s][j]) for j in JOINTS} for s in SIDES}
+        q = pin.neutral(self.model)
+        for jname, value in self.rec["reference_q"].items():
+            jid = self.model.getJointId(jname)
+            q[self.model.joints[jid].idx_q] = value
+        self.q_ref = q
+        # reduced foot frame at the reference posture: on the sole plane, below the ankle axis
+        pin.forwardKinematics(self.model, self.data, q)
+        ankle = np.mean([self.rot_b.T @ self.data.oMi[self.ids[s]["ankle"]].translation for s in SIDES], axis=0)
+        ankle_height = reduced_model.model.jointPlacements[1].translation[2]
+        self.foot_ref = pin.SE3(self.rot_b, self.rot_b @ np.array([ankle[0], 0.0, ankle[2] - ankle_height]))
+        self.foot_in_ankle = {s: self.data.oMi[self.ids[s]["ankle"]].inverse() * self.foot_ref for s in SIDES}
+
+    def configuration(self, q_sag, flat_feet=True):
+        q = self.q_ref.copy()
+        for s in SIDES:
+            for i, j in enumerate(JOINTS):
+                jid = self.ids[s][j]
+                q[self.model.joints[jid].idx_q] = self.rec["offsets"][j] + self.rec["signs"][s][j] * q_sag[i]
+        if flat_feet:
+            pin.forwardKinematics(self.model, self.data, q)
+            base = self.foot_ref * self.foot_frame("left").inverse()
+            q[:7] = pin.SE3ToXYZQUAT(base)
+        return q
+
+    def foot_frame(self, side):
+        """Placement of the reduced foot frame on ``side``'s foot (after forwardKinematics)."""
+        return self.data.oMi[self.ids[side]["ankle"]] * self.foot_in_ankle[side]
+
+    def com_in_foot_frame(self, q_sag) -> np.ndarray:
+        q = self.configuration(q_sag, flat_feet=False)
+        com = pin.centerOfMass(self.model, self.data, q)  # also runs forwardKinematics
+        return np.array([(self.foot_frame(s).inverse().act(com))[[0, 2]] for s in SIDES])
+
+    def static_pitch_torques(self, q_sag) -> tuple[np.ndarray, float]:
+        """Summed left + right ankle, knee, hip torques (reduced signs) of the full robot standing on
+        both feet, load shared equally (mirror-symmetric foot wrenches), and the base residual."""
+        m, d = self.model, self.data
+        q = self.configuration(q_sag)
+        g = pin.computeGeneralizedGravity(m, d, q)
+        pin.computeJointJacobians(m, d, q)
+        feet = {s: m.subtrees[self.ids[s]["ankle"]][-1] for s in SIDES}  # the sole body (after the ankle roll)
+        jac = {s: pin.getJointJacobian(m, d, feet[s], pin.LOCAL_WORLD_ALIGNED) for s in SIDES}
+        a = np.hstack([jac["left"][:, :6].T, jac["right"][:, :6].T])  # base rows: g_base = A [f_L; f_R]
+        mirror = np.diag([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])  # a wrench reflected through the sagittal plane
+        c = np.hstack([np.eye(6), -mirror])  # equal sharing: f_L = mirror f_R
+        f0 = np.linalg.lstsq(a, g[:6], rcond=None)[0]
+        null = np.linalg.svd(a)[2][6:].T
+        f = f0 + null @ np.linalg.lstsq(c @ null, -c @ f0, rcond=None)[0]
+        tau = g - jac["left"].T @ f[:6] - jac["right"].T @ f[6:]
+        summed = np.array([sum(self.rec["signs"][s][j] * tau[m.joints[self.ids[s][j]].idx_v] for s in SIDES)
+                           for j in JOINTS])
+        return summed, float(np.abs(tau[:6]).max())
+
+
+def sample_postures(model, record):
+    lo, hi = model.limits.lower, model.limits.upper
+    rng = np.random.default_rng(7)
+    extra = [lo + rng.random(3) * (hi - lo) for _ in range(3)]
+    return [model.posture("stand"), model.posture("crouch"), np.zeros(3).clip(lo, hi),
+            0.5 * (model.posture("stand") + model.posture("crouch"))] + extra
+
+
+# ------------------------------------------------------------------------------ full vs reduced
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_total_mass_equals_full_models(name, reduced):
+    model, _ = reduced(name)
+    assert model.total_mass == pytest.approx(pin.computeTotalMass(full_robot(name)), abs=1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_com_equals_full_models_at_symmetric_postures(name, reduced):
+    model, record = reduced(name)
+    full = FullAtSagittalPosture(name, model, record)
+    for q in sample_postures(model, record):
+        # seen from the mean of the two feet's frames: they coincide to machine precision for Talos,
+        # Romeo and G1; iCub's URDF puts its right ankle 6.4 um off the mirror of its left one
+        expected = full.com_in_foot_frame(q).mean(axis=0)
+        np.testing.assert_allclose(model.com(q), expected, atol=1e-6, rtol=0, err_msg=f"{name} at {q}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_static_torques_equal_full_model_standing_on_both_feet(name, reduced):
+    model, record = reduced(name)
+    full = FullAtSagittalPosture(name, model, record)
+    for q in sample_postures(model, record):
+        summed, base_residual = full.static_pitch_torques(q)
+        assert base_residual < 1e-9
+        np.testing.assert_allclose(model.gravity_torques(q), summed, atol=TORQUE_ATOL_NM.get(name, 1e-9), rtol=0,
+                                   err_msg=f"{name} at {q}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_limits_come_from_both_legs_of_the_full_model(name, reduced):
+    model, record = reduced(name)
+    full = full_robot(name)
+    rec = record["reduction"]
+    for i, j in enumerate(JOINTS):
+        lows, highs, vels, effs = [], [], [], []
+        for s in SIDES:
+            jid = full.getJointId(rec["joints"][s][j])
+            jq, jv = full.joints[jid].idx_q, full.joints[jid].idx_v
+            ends = sorted(rec["signs"][s][j] * (np.array([full.lowerPositionLimit[jq], full.upperPositionLimit[jq]])
+                                                 - rec["offsets"][j]))
+            lows.append(ends[0]), highs.append(ends[1])
+            vels.append(full.velocityLimit[jv]), effs.append(full.effortLimit[jv])
+        assert model.limits.lower[i] == pytest.approx(max(lows), abs=1e-12)
+        assert model.limits.upper[i] == pytest.approx(min(highs), abs=1e-12)
+        assert model.limits.velocity[i] == pytest.approx(min(vels))
+        assert model.limits.effort[i] == pytest.approx(effs[0] + effs[1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_knee_flexion_bends_the_full_robots_knee_forward(name, reduced):
+    """NAO's signs on the full robot: knee > 0 is a human-like flexion, knee point ahead of the
+    ankle-hip line; ankle < 0 tilts the shank forward; hip < 0 brings the thigh forward of the trunk."""
+    model, record = reduced(name)
+    full = FullAtSagittalPosture(name, model, record)
+    m, d = full.model, full.data
+
+    def points(q_sag):
+        pin.forwardKinematics(m, d, full.configuration(q_sag))
+        return {j: (full.rot_b.T @ d.oMi[full.ids["left"][j]].translation)[[0, 2]] for j in JOINTS}
+
+    knee = min(0.5, model.limits.upper[1])
+    p = points([0.0, knee, -knee])  # shank vertical, trunk upright
+    (xa, za), (xk, zk), (xh, zh) = p["ankle"], p["knee"], p["hip"]
+    assert xk > xa + (xh - xa) * (zk - za) / (zh - za) + 0.01  # the knee ahead of the ankle-hip line
+    p = points([max(-0.3, model.limits.lower[0]), 0.0, 0.0])
+    assert p["knee"][0] > p["ankle"][0] + 0.01
+    # hip < 0 with the legs vertical: the trunk pitches forward, its CoM moves ahead
+    c0 = model.com([0.0, 0.0, 0.0])
+    hip = max(-0.3, model.limits.lower[2])
+    assert full.com_in_foot_frame([0.0, 0.0, hip])[0][0] > c0[0] + 0.01
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_postures_are_upright_inside_limits_with_the_com_over_the_sole(name, reduced):
+    model, record = reduced(name)
+    full = FullAtSagittalPosture(name, model, record)
+    stand, crouch = model.posture("stand"), model.posture("crouch")
+    for q in (stand, crouch):
+        assert np.all(q >= model.limits.lower) and np.all(q <= model.limits.upper)
+        assert abs(model.torso_pitch(q)) < 1e-9
+        com_x = full.com_in_foot_frame(q)[0][0]  # the full robot's CoM, not the reduced model's
+        assert model.heel_x < com_x < model.toe_x
+        assert com_x == pytest.approx(0.5 * (model.heel_x + model.toe_x), abs=1e-6)
+    assert crouch[1] > stand[1] + 0.5  # a deep squat
+    assert model.com(crouch)[1] < model.com(stand)[1] - 0.05
+
+
+@pytest.mark.slow
+def test_talos_sole_lies_at_the_urdfs_sole_link(reduced):
+    """The sole plane found from Talos's foot meshes agrees with its left_sole_link (0.107 m below the ankle)."""
+    model, _ = reduced("talos")
+    full = full_robot("talos")
+    sole_offset = full.frames[full.getFrameId("left_sole_link")].placement.translation
+    assert model.model.jointPlacements[1].translation[2] == pytest.approx(-sole_offset[2], abs=1e-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_reduced_urdf_passes_check_urdf_and_standup_model(name, reduced, capsys):
+    model, _ = reduced(name)
+    if shutil.which("check_urdf"):
+        run = subprocess.run(["check_urdf", str(model.urdf_path)], capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+    capsys.readouterr()
+    assert main(["model", "--urdf", str(model.urdf_path), "--json"]) == 0
+    assert f"{model.total_mass:.4f}"[:6] in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------------------------- bad input
+def _talos_copy(tmp_path, old=None, new=None) -> Path:
+    from standup.reduce import example_robot_urdf
+
+    text = example_robot_urdf("talos").read_text()
+    if old:
+        text = text.replace(f'"{old}"', f'"{new}"')
+    path = tmp_path / "talos_copy.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_urdf_missing_a_mapped_joint_is_bad_input_naming_it(tmp_path, capsys):
+    urdf = _talos_copy(tmp_path, "leg_left_4_joint", "leg_left_knee")
+    code = main(["reduce", "--urdf", str(urdf), "--map", str(shipped_mapping_path("talos")),
+                 "--out", str(tmp_path / "r.urdf")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "leg_left_4_joint" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "r.urdf").exists()
+
+
+def test_mapping_that_is_not_a_leg_chain_is_bad_input_naming_the_joint(tmp_path, capsys):
+    mapping = shipped_mapping_path("talos").read_text()
+    swapped = mapping.replace('ankle = "leg_left_5_joint"', 'ankle = "TMP"').replace(
+        'knee = "leg_left_4_joint"', 'knee = "leg_left_5_joint"').replace('ankle = "TMP"', 'ankle = "leg_left_4_joint"')
+    (tmp_path / "swapped.toml").write_text(swapped)
+    code = main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(tmp_path / "swapped.toml"),
+                 "--out", str(tmp_path / "r.urdf")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "leg chain" in err and "leg_left_5_joint" in err
+
+
+def test_knee_mapped_to_the_other_leg_is_not_a_leg_chain(tmp_path, capsys):
+    mapping = shipped_mapping_path("talos").read_text().replace('knee = "leg_left_4_joint"', 'knee = "leg_right_4_joint"')
+    mapping = mapping.replace('knee = "leg_right_4_joint"\nhip = "leg_right_3_joint"', 'knee = "leg_left_4_joint"\nhip = "leg_right_3_joint"')
+    (tmp_path / "crossed.toml").write_text(mapping)
+    code = main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(tmp_path / "crossed.toml"),
+                 "--out", str(tmp_path / "r.urdf")])
+    assert code == 2
+    assert "leg chain" in capsys.readouterr().err
+
+
+def test_robot_without_a_mapping_asks_for_one(tmp_path, capsys):
+    code = main(["reduce", "--robot", "simple_humanoid", "--out", str(tmp_path / "r.urdf")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "--map" in err and "talos" in err
+
+
+def test_urdf_by_path_needs_a_mapping(tmp_path, capsys):
+    assert main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--out", str(tmp_path / "r.urdf")]) == 2
+    assert "--map" in capsys.readouterr().err
+
+
+def test_existing_output_is_kept_without_force(tmp_path, capsys):
+    out = tmp_path / "r.urdf"
+    out.write_text("earlier")
+    assert main(["reduce", "--robot", "talos", "--out", str(out)]) == 2
+    assert out.read_text() == "earlier"
