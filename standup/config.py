@@ -15,6 +15,15 @@ SIGNED_KEYS: set[str] = set()
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
 
+# learning: the simulator, Eq. 5 reward and Q(lambda) (standup/sim.py, standup/learning.py)
+SIGNED_KEYS |= {"reward.fail", "reward.timeout", "learning.initial_q"}
+CHOICES.update({
+    "sim.torso_pitch": ("blend", "upright"),
+    "sim.fall_criterion": ("zmp", "hip"),
+    "sim.command_hold": ("ramp", "step"),
+    "learning.trace_kind": ("replacing", "accumulating"),
+})
+
 
 def default_config() -> dict[str, Any]:
     """The packaged defaults (a fresh copy)."""
