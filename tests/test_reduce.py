@@ -299,3 +299,22 @@ def test_existing_output_is_kept_without_force(tmp_path, capsys):
     out.write_text("earlier")
     assert main(["reduce", "--robot", "talos", "--out", str(out)]) == 2
     assert out.read_text() == "earlier"
+
+
+# ------------------------------------------------------------------------- the learner's kernel
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ROBOTS)
+def test_learning_kernel_equals_pinocchio_on_the_reduced_models(name, reduced):
+    """The compiled planar kernel (standup.kernel) reads the reduced URDF as well as NAO's: torques,
+    CoM and ZMP equal Pinocchio's at random states to 1e-9."""
+    kernel = pytest.importorskip("standup.kernel")
+    model, _ = reduced(name)
+    p = kernel.kernel_params(model)
+    rng = np.random.default_rng(3)
+    lo, hi = model.limits.lower, model.limits.upper
+    for _ in range(20):
+        q = lo + rng.random(3) * (hi - lo)
+        v, a = rng.normal(0, 2, 3), rng.normal(0, 20, 3)
+        np.testing.assert_allclose(kernel.torques(p, q, v, a), model.rnea(q, v, a), atol=1e-9, rtol=1e-12)
+        np.testing.assert_allclose(kernel.com(p, q), model.com(q), atol=1e-9, rtol=0)
+        assert kernel.zmp(p, q, v, a) == pytest.approx(model.zmp(q, v, a), abs=1e-9)
