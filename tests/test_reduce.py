@@ -318,3 +318,46 @@ def test_learning_kernel_equals_pinocchio_on_the_reduced_models(name, reduced):
         np.testing.assert_allclose(kernel.torques(p, q, v, a), model.rnea(q, v, a), atol=1e-9, rtol=1e-12)
         np.testing.assert_allclose(kernel.com(p, q), model.com(q), atol=1e-9, rtol=0)
         assert kernel.zmp(p, q, v, a) == pytest.approx(model.zmp(q, v, a), abs=1e-9)
+
+
+# ------------------------------------------------------------------------------ by path, options
+@pytest.mark.slow
+def test_urdf_by_path_with_a_mapping_gives_the_same_model_as_the_robot_name(tmp_path, reduced):
+    by_name, _ = reduced("talos")
+    out = tmp_path / "by_path.urdf"
+    assert main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(shipped_mapping_path("talos")),
+                 "--posture", str(Path(shipped_mapping_path("talos")).with_name("talos.posture.toml")),
+                 "--out", str(out)]) == 0
+    by_path = SagittalModel(out)
+    np.testing.assert_allclose(by_path.link_masses(), by_name.link_masses(), rtol=0, atol=1e-12)
+    for q in (by_name.posture("stand"), by_name.posture("crouch")):
+        np.testing.assert_allclose(by_path.gravity_torques(q), by_name.gravity_torques(q), atol=1e-9)
+
+
+def test_sign_contradicting_the_joint_axis_is_bad_input(tmp_path, capsys):
+    mapping = shipped_mapping_path("talos").read_text().replace(
+        'knee = "leg_left_4_joint"', 'knee = { joint = "leg_left_4_joint", sign = -1 }')
+    (tmp_path / "signed.toml").write_text(mapping)
+    code = main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(tmp_path / "signed.toml"),
+                 "--out", str(tmp_path / "r.urdf")])
+    assert code == 2
+    assert "left.knee.sign" in capsys.readouterr().err
+
+
+def test_posture_file_naming_an_unknown_joint_is_bad_input(tmp_path, capsys):
+    (tmp_path / "p.toml").write_text("[joints]\nno_such_joint = 0.1\n")
+    code = main(["reduce", "--robot", "talos", "--posture", str(tmp_path / "p.toml"), "--out", str(tmp_path / "r.urdf")])
+    assert code == 2
+    assert "no_such_joint" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_posture_file_can_fix_stand_and_the_crouch_knee(tmp_path):
+    (tmp_path / "p.toml").write_text("[stand]\nankle = 0.01\nknee = 0.1\nhip = -0.11\n[crouch]\nknee = 0.8\n")
+    out = tmp_path / "r.urdf"
+    assert main(["reduce", "--robot", "romeo", "--posture", str(tmp_path / "p.toml"), "--out", str(out)]) == 0
+    model = SagittalModel(out)
+    np.testing.assert_array_equal(model.posture("stand"), [0.01, 0.1, -0.11])
+    crouch = model.posture("crouch")
+    assert crouch[1] == 0.8 and abs(model.torso_pitch(crouch)) < 1e-12
+    assert model.com(crouch)[0] == pytest.approx(0.5 * (model.heel_x + model.toe_x), abs=1e-9)
