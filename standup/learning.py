@@ -295,7 +295,7 @@ class Learner:
         self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config["sim"]["command_hold"])
         self.lp = learning_params(model, config)
         self.q = np.full((n_states(self.lp), sim.N_ACTIONS), float(config["learning"]["initial_q"]))
-        self.rng = np.array([np.uint64(self.seed) * np.uint64(0x2545F4914F6CDD1D) + np.uint64(1)], dtype=np.uint64)
+        self.rng = np.array([(self.seed * 0x2545F4914F6CDD1D + 1) % 2**64], dtype=np.uint64)
         cap = trace_capacity(config)
         self.keys = np.zeros(cap, dtype=np.int64)
         self.values = np.zeros(cap)

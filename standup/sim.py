@@ -79,12 +79,20 @@ M_AD00, M_AD01, M_AD10, M_AD11, M_BD0, M_BD1, M_AC0, M_AC1, M_BC, M_B10, M_B11 =
 N_MOTOR = 11
 
 
+def check_sim_config(config: dict, source="config") -> None:
+    """Range checks beyond type and sign (InputError naming ``source`` and the key)."""
+    dt = config["sim"]["control_dt_s"]
+    if not MIN_STEP_S <= dt <= MAX_STEP_S:
+        raise InputError(source, f"'sim.control_dt_s' must lie in {MIN_STEP_S}..{MAX_STEP_S} s, not {dt}")
+    if config["sim"]["episode_timeout_s"] < dt:
+        raise InputError(source, "'sim.episode_timeout_s' must be at least one control step")
+
+
 def sim_params(model, config: dict) -> np.ndarray:
     """The simulator's parameter vector from a ``SagittalModel`` and a full configuration."""
+    check_sim_config(config)
     sim, reward = config["sim"], config["reward"]
     dt = sim["control_dt_s"]
-    if not MIN_STEP_S <= dt <= MAX_STEP_S:
-        raise InputError("config", f"'sim.control_dt_s' must lie in {MIN_STEP_S}..{MAX_STEP_S} s, not {dt}")
     s = np.zeros(N_SIM)
     s[DT] = dt
     s[DV] = sim["velocity_increment_rad_s"]

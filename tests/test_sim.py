@@ -1,0 +1,172 @@
+"""The simulator step: motor update, hip rule, torques/ZMP against Pinocchio, and Eq. 5 on hand-built episodes."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from standup.config import load_config, overlay
+from standup.model import SagittalModel
+from standup.sim import StandUpSim, action_index
+
+HOLD = action_index(0, 0)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return SagittalModel()
+
+
+@pytest.fixture(scope="module")
+def config():
+    return load_config()
+
+
+def run_actions(sim, actions):
+    result = sim.reset()
+    for a in actions:
+        result = sim.step(a)
+        if result.done:
+            break
+    return result
+
+
+def test_start_is_crouch_at_rest_and_holding_keeps_it(model, config):
+    sim = StandUpSim(model, config)
+    start = sim.reset()
+    np.testing.assert_allclose(start.q, model.posture("crouch"), atol=1e-12)
+    after = run_actions(sim, [HOLD] * 5)
+    np.testing.assert_allclose(after.q, model.posture("crouch"), atol=1e-12)
+    np.testing.assert_allclose(after.v, 0.0, atol=1e-12)
+    assert not after.done
+
+
+def test_actions_change_commanded_velocities_by_the_increment(model, config):
+    sim = StandUpSim(model, config)
+    d = config["sim"]["velocity_increment_rad_s"]
+    sim.reset()
+    r = sim.step(action_index(+1, -1))
+    np.testing.assert_allclose(r.command_v, [d, -d])
+    r = sim.step(action_index(+1, 0))
+    np.testing.assert_allclose(r.command_v, [2 * d, -d])
+    r = sim.step(action_index(-1, +1))
+    np.testing.assert_allclose(r.command_v, [d, 0.0])
+
+
+def test_motor_response_equals_ode_integration_of_the_ramped_command(model, config):
+    """Angles and velocities after a step equal scipy's integration of Eq. 2 with the command
+    ramping over the step (the commanded angle integrates the commanded velocity)."""
+    sim = StandUpSim(model, config)
+    dt = sim.dt_s
+    sim.reset()
+    prev_cmd = sim.reset().command_q
+    q0, v0 = sim.x[0:3].copy(), sim.x[3:6].copy()
+    r = sim.step(action_index(+1, -1))
+    for j, joint in enumerate(("ankle", "knee", "hip")):
+        w, z = config["motor"][joint]["omega_s"], config["motor"][joint]["zeta"]
+        rate = (r.command_q[j] - prev_cmd[j]) / dt
+
+        def f(t, y):
+            u = prev_cmd[j] + rate * t
+            return [y[1], (u - y[0] - 2 * z * w * y[1]) / w**2]
+
+        sol = solve_ivp(f, (0, dt), [q0[j], v0[j]], method="Radau", rtol=1e-11, atol=1e-13)
+        assert r.q[j] == pytest.approx(sol.y[0, -1], abs=1e-9)
+        assert r.v[j] == pytest.approx(sol.y[1, -1], abs=1e-7)
+        assert r.a[j] == pytest.approx(f(dt, sol.y[:, -1])[1], abs=1e-4)
+
+
+def test_hip_keeps_torso_on_its_reference_pitch(model, config):
+    sim = StandUpSim(model, config)
+    sim.reset()
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    for _ in range(10):
+        r = sim.step(action_index(+1, -1))
+    cmd = r.command_q
+    progress = (crouch[1] - cmd[1]) / (crouch[1] - stand[1])
+    pitch = (1 - progress) * model.torso_pitch(crouch) + progress * model.torso_pitch(stand)
+    assert cmd[2] == pytest.approx(model.upright_hip(cmd[0], cmd[1], pitch), abs=1e-12)
+    upright = StandUpSim(model, overlay(config, {"sim": {"torso_pitch": "upright"}}))
+    assert upright.reset().command_q[2] == pytest.approx(model.upright_hip(crouch[0], crouch[1]), abs=1e-12)
+
+
+def test_step_torques_and_zmp_equal_pinocchio(model, config):
+    sim = StandUpSim(model, config)
+    sim.reset()
+    for a in [action_index(+1, -1)] * 6 + [action_index(0, -1)] * 3:
+        r = sim.step(a)
+        np.testing.assert_allclose(r.tau, model.rnea(r.q, r.v, r.a), atol=1e-9)
+        assert r.zmp_x == pytest.approx(model.zmp(r.q, r.v, r.a), abs=1e-9)
+
+
+# ----------------------------------------------------------------- Eq. 5
+def test_eq5_leaving_a_limit_gives_fail_reward(model, config):
+    """Hand-built: drive the knee up (flexion) from Crouch, which sits 0.0026 rad below its limit."""
+    cfg = overlay(config, {"sim": {"fall_criterion": "hip", "hip_overhang_m": 1.0}})
+    sim = StandUpSim(model, cfg)
+    r = run_actions(sim, [action_index(0, +1)] * 200)
+    assert r.done and r.outcome == "limit"
+    assert r.q[1] > model.limits.upper[1] + cfg["reward"]["limit_tolerance_rad"]
+    assert r.reward == cfg["reward"]["fail"] == -10.0
+
+
+def test_eq5_falling_gives_fail_reward(model, config):
+    """Hand-built: keep speeding up the knee's extension with the ankle still; the ZMP runs past the toe."""
+    sim = StandUpSim(model, config)
+    r = run_actions(sim, [action_index(0, -1)] * 200)
+    assert r.done and r.outcome == "fell"
+    assert not model.heel_x <= r.zmp_x <= model.toe_x
+    assert r.reward == -10.0
+
+
+def test_eq5_hip_criterion_falls_when_the_hip_passes_a_sole_edge(model, config):
+    cfg = overlay(config, {"sim": {"fall_criterion": "hip"}})
+    sim = StandUpSim(model, cfg)
+    r = run_actions(sim, [action_index(0, -1)] * 2 + [HOLD] * 400)  # knee extends until the hip passes the toe
+    assert r.outcome == "fell"
+    hip_x = model.joint_positions(r.q)[2, 0]
+    assert hip_x < model.heel_x or hip_x > model.toe_x
+
+
+def test_eq5_timeout_gives_zero(model, config):
+    sim = StandUpSim(model, config)
+    r = run_actions(sim, [HOLD] * 10_000)
+    assert r.outcome == "timeout"
+    assert sim.steps == round(config["sim"]["episode_timeout_s"] / config["sim"]["control_dt_s"])
+    assert r.reward == 0.0
+
+
+def scripted_stand_up(sim, model, peak=(0.5, 0.8), decel=0.5):
+    """A hand-written controller: trapezoidal commanded velocities from Crouch to Stand."""
+    stand = model.posture("stand")
+    d = sim.config["sim"]["velocity_increment_rad_s"]
+    r = sim.reset()
+    torques = []
+    while not r.done:
+        change = []
+        for j in (0, 1):
+            dist = stand[j] - r.command_q[j]
+            want = np.sign(dist) * min(peak[j], np.sqrt(2 * decel * abs(dist)))
+            change.append(int(np.clip(np.round((want - r.command_v[j]) / d), -1, 1)))
+        r = sim.step(action_index(*change))
+        torques.append(np.mean(np.abs(r.tau)))
+    return r, torques
+
+
+def test_eq5_standing_still_at_stand_gives_three_minus_average_torque(model, config):
+    sim = StandUpSim(model, config)
+    r, torques = scripted_stand_up(sim, model)
+    assert r.outcome == "stood"
+    tol = config["reward"]["stand_tolerance_rad"]
+    assert np.all(np.abs(r.q - model.posture("stand")) <= tol)
+    assert np.all(np.abs(r.v) <= config["reward"]["still_velocity_rad_s"])
+    # average torque recomputed independently from Pinocchio along the way is the same quantity
+    assert r.average_torque == pytest.approx(np.mean(torques), rel=1e-12)
+    assert r.reward == pytest.approx(3.0 - np.mean(torques), rel=1e-12)
+    assert 0 < r.reward < 3
+
+
+def test_bad_control_step_is_refused_naming_the_key(model, config):
+    from standup.exceptions import InputError
+
+    with pytest.raises(InputError, match="sim.control_dt_s"):
+        StandUpSim(model, overlay(config, {"sim": {"control_dt_s": 0.2}}))
