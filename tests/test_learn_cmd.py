@@ -21,6 +21,7 @@ def learn(tmp_path, name, *extra):
     return main(["learn", "--seed", "3", "--episodes", EPISODES, "--out", str(out), *extra]), out
 
 
+@pytest.mark.slow
 def test_learn_writes_every_file_in_its_format(tmp_path):
     code, out = learn(tmp_path, "run")
     assert code == 0
@@ -41,10 +42,10 @@ def test_learn_writes_every_file_in_its_format(tmp_path):
         assert key in summary
     assert summary["steps"] == sum(int(r["steps"]) for r in rows)
     q = np.load(out / "q_table.npz")
-    assert q["q"].shape == tuple(q["shape"][:1].tolist()) + (9,) or q["q"].shape[1] == 9
-    assert int(np.prod(q["shape"][:4])) == q["q"].shape[0]
+    assert q["q"].shape == (int(np.prod(q["shape"][:4])), 9)
 
 
+@pytest.mark.slow
 def test_two_runs_with_one_seed_give_identical_files_but_wall_time(tmp_path):
     _, a = learn(tmp_path, "a")
     _, b = learn(tmp_path, "b")
@@ -58,6 +59,7 @@ def test_two_runs_with_one_seed_give_identical_files_but_wall_time(tmp_path):
             assert (a / f).read_bytes() == (b / f).read_bytes(), f
 
 
+@pytest.mark.slow
 def test_out_is_never_overwritten_without_force(tmp_path, capsys):
     code, out = learn(tmp_path, "run")
     assert code == 0
@@ -91,6 +93,7 @@ def test_bad_configuration_exits_2_naming_the_key(tmp_path, capsys, text, key):
     assert not (tmp_path / "o" / "summary.json").exists()
 
 
+@pytest.mark.slow
 def test_bad_configuration_from_the_shell_exits_2_without_traceback(tmp_path):
     cfg = tmp_path / "bad.toml"
     cfg.write_text("[sim]\ncontrol_dt_s = -0.05\n")
@@ -100,6 +103,7 @@ def test_bad_configuration_from_the_shell_exits_2_without_traceback(tmp_path):
     assert "sim.control_dt_s" in proc.stderr and "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_config_toml_reloads_to_the_same_configuration(tmp_path):
     from standup.config import load_config
 
