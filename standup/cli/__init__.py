@@ -12,6 +12,7 @@ from standup.exceptions import CheckFailed, InputError
 COMMANDS = [
     "model_cmd",
     "reduce_cmd",
+    "learn_cmd",
 ]
 
 
