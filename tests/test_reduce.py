@@ -361,3 +361,50 @@ def test_posture_file_can_fix_stand_and_the_crouch_knee(tmp_path):
     crouch = model.posture("crouch")
     assert crouch[1] == 0.8 and abs(model.torso_pitch(crouch)) < 1e-12
     assert model.com(crouch)[0] == pytest.approx(0.5 * (model.heel_x + model.toe_x), abs=1e-9)
+
+
+# ------------------------------------------------------------------------- learning on them
+def _learn(urdf, out, *extra):
+    import json
+
+    code = main(["learn", "--urdf", str(urdf), "--out", str(out), "--no-plot", *extra])
+    return code, json.loads((out / "summary.json").read_text())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["talos", "romeo"])
+def test_learn_runs_on_the_reduced_model_and_reports_its_outcome(name, reduced, tmp_path, capsys):
+    pytest.importorskip("standup.cli.learn_cmd")
+    model, _ = reduced(name)
+    code, summary = _learn(model.urdf_path, tmp_path / "run", "--episodes", "2000")
+    assert code == 0
+    assert summary["urdf"] == str(model.urdf_path)
+    assert summary["greedy_outcome"] in ("stood", "fell", "limit", "timeout")
+    assert sum(summary["episode_outcomes"].values()) == 2000
+    assert summary["greedy_outcome"] in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_reduce_says_when_nao_reward_makes_standing_worse_than_falling(reduced, tmp_path, capsys):
+    """Under NAO's Eq. 5 (3 - average torque) Talos's ~50 N m make standing score below a fall; reduce
+    says so and gives the scaled torque weight."""
+    out = tmp_path / "talos.urdf"
+    assert main(["reduce", "--robot", "talos", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "below a fall (-10)" in text and "torque_weight = " in text
+
+
+@pytest.mark.slow
+def test_romeo_learns_to_stand_with_the_torque_weight_reduce_suggests(reduced, tmp_path, capsys):
+    pytest.importorskip("standup.cli.learn_cmd")
+    from standup.config import load_config
+    from standup.reward_scale import scaled_torque_weight
+
+    model, _ = reduced("romeo")
+    config = load_config()
+    weight = scaled_torque_weight(model, SagittalModel(), config["reward"]["torque_weight"],
+                                  config["reduce"]["reward_check_samples"])
+    (tmp_path / "w.toml").write_text(f"[reward]\ntorque_weight = {weight!r}\n")
+    code, summary = _learn(model.urdf_path, tmp_path / "run", "--config", str(tmp_path / "w.toml"))
+    assert code == 0
+    assert summary["episode_outcomes"]["stood"] > 0

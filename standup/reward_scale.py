@@ -1,0 +1,24 @@
+"""How the paper's Eq. 5 torque term scales to another robot: the static torque of standing up."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def static_mean_torque(model, samples: int) -> float:
+    """Mean over ``samples`` postures on the straight joint-space line Crouch -> Stand of the mean
+    |gravity torque| of the three joints (N m): about the "average torque" of a slow stand-up."""
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    path = [crouch + t * (stand - crouch) for t in np.linspace(0.0, 1.0, samples)]
+    return float(np.mean([np.abs(model.gravity_torques(q)).mean() for q in path]))
+
+
+def scaled_torque_weight(model, reference, torque_weight: float, samples: int) -> float:
+    """``reward.torque_weight`` (1/N m) that gives ``model`` the same torque penalty for a slow stand-up
+    as ``torque_weight`` gives the ``reference`` robot (NAO): scaled by their static mean torques."""
+    return torque_weight * static_mean_torque(reference, samples) / static_mean_torque(model, samples)
+
+
+def standing_reward_estimate(model, reward: dict, samples: int) -> float:
+    """Eq. 5's reward for standing after a slow stand-up: stand - torque_weight * static mean torque."""
+    return reward["stand"] - reward["torque_weight"] * static_mean_torque(model, samples)
