@@ -408,3 +408,24 @@ def test_romeo_learns_to_stand_with_the_torque_weight_reduce_suggests(reduced, t
     code, summary = _learn(model.urdf_path, tmp_path / "run", "--config", str(tmp_path / "w.toml"))
     assert code == 0
     assert summary["episode_outcomes"]["stood"] > 0
+
+
+@pytest.mark.slow
+def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step(reduced, tmp_path):
+    """Why Talos does not stand under the learning defaults: its ~50 N m make standing score below a
+    fall, and velocity steps of 0.2 rad/s per action swing the ZMP of its long links out of the sole.
+    With NAO's torque penalty scaled to Talos and the paper's 0.1 rad/s step it learns to stand."""
+    pytest.importorskip("standup.cli.learn_cmd")
+    from standup.config import load_config
+    from standup.reward_scale import scaled_torque_weight
+
+    model, _ = reduced("talos")
+    config = load_config()
+    weight = scaled_torque_weight(model, SagittalModel(), config["reward"]["torque_weight"],
+                                  config["reduce"]["reward_check_samples"])
+    (tmp_path / "w.toml").write_text(f"[reward]\ntorque_weight = {weight!r}\n[sim]\nvelocity_increment_rad_s = 0.1\n"
+                                     "fall_criterion = \"zmp\"\n[learning]\nepisodes = 15000\n")
+    code, summary = _learn(model.urdf_path, tmp_path / "run", "--config", str(tmp_path / "w.toml"))
+    assert code == 0
+    assert summary["episode_outcomes"]["stood"] > 0
+    assert summary["greedy_outcome"] == "stood"

@@ -11,6 +11,7 @@ from standup.leg_mapping import (load_mapping, load_posture_file, shipped_mappin
                                  shipped_robots)
 from standup.model import SagittalModel
 from standup.postures import postures_path
+from standup.reward_scale import reward_check
 
 
 def add_parser(sub) -> None:
@@ -91,26 +92,6 @@ def run(args) -> int:
         com = model.com(q)
         print(f"{name:<6} q = ({q[0]:.4f}, {q[1]:.4f}, {q[2]:.4f}) rad, CoM x {com[0] * 1000:.1f} mm z "
               f"{com[1] * 1000:.1f} mm: {notes[name]}")
-    print(reward_note(model, config))
+    print(reward_check(model, config))
     return 0
 
-
-def reward_note(model, config) -> str:
-    """One paragraph: would Eq. 5 with this configuration's [reward] reward this robot for standing?"""
-    from standup.reward_scale import scaled_torque_weight, standing_reward_estimate, static_mean_torque
-
-    reward, n = config["reward"], config["reduce"]["reward_check_samples"]
-    nao = SagittalModel()
-    torque, nao_torque = static_mean_torque(model, n), static_mean_torque(nao, n)
-    standing = standing_reward_estimate(model, reward, n)
-    weight = scaled_torque_weight(model, nao, reward["torque_weight"], n)
-    text = (f"Reward check: a slow Crouch-to-Stand needs a mean |torque| of {torque:.3g} N m (NAO: {nao_torque:.3g}), "
-            f"so Eq. 5 would score standing {reward['stand']:g} - {reward['torque_weight']:g} x {torque:.3g} = {standing:.3g}")
-    below = [f"{what} ({reward[key]:g})" for what, key in (("a fall", "fail"), ("a time-out", "timeout"))
-             if standing < reward[key]]
-    if below:
-        text += (f", below {' and '.join(below)}: a learner would rather not stand. Give [reward] torque_weight = "
-                 f"{weight:.3g} (NAO's torque penalty scaled to this robot) in a --config file.")
-    else:
-        text += f"; NAO's torque penalty scaled to this robot would be torque_weight = {weight:.3g}."
-    return text
