@@ -116,10 +116,12 @@ def load_full_robot(urdf_path: str | Path, geometry: bool = True) -> FullRobot:
 
 # ---------------------------------------------------------------------------- structure checks
 def check_leg_chains(urdf_path: Path, mapping: LegMapping) -> None:
-    """With yourdfpy, check every mapped joint exists, turns (revolute/continuous), and that each leg's
-    hip is above its knee and the knee above its ankle. Raise InputError naming the joint."""
+    """With yourdfpy, check every mapped joint exists, is revolute, and that each leg's hip is above
+    its knee and the knee above its ankle. Raise InputError naming the joint."""
     import yourdfpy
 
+    if not Path(urdf_path).is_file():
+        raise InputError(urdf_path, "no such URDF file")
     try:
         urdf = yourdfpy.URDF.load(str(urdf_path), build_scene_graph=False, load_meshes=False,
                                   load_collision_meshes=False)
@@ -133,7 +135,7 @@ def check_leg_chains(urdf_path: Path, mapping: LegMapping) -> None:
         for key, name in names.items():
             if name not in joints:
                 raise InputError(urdf_path, f"mapped joint '{name}' ({side} {key}, from {mapping.source}) is not in the URDF")
-            if joints[name].type not in ("revolute", "continuous"):
+            if joints[name].type != "revolute":
                 raise InputError(urdf_path, f"mapped joint '{name}' ({side} {key}) is {joints[name].type}, not revolute")
             if name in seen:
                 raise InputError(urdf_path, f"joint '{name}' is mapped twice ({seen[name]} and {side} {key})")
@@ -147,12 +149,9 @@ def check_leg_chains(urdf_path: Path, mapping: LegMapping) -> None:
 
 def _ancestor_joints(joint, by_child) -> list[str]:
     out, link = [], joint.parent
-    while link in by_child:
-        parent_joint = by_child[link]
-        out.append(parent_joint.name)
-        link = parent_joint.parent
-        if len(out) > 10000:
-            break
+    while link in by_child and by_child[link].name not in out:  # (a cyclic file stops, not hangs)
+        out.append(by_child[link].name)
+        link = by_child[link].parent
     return out
 
 
@@ -176,7 +175,7 @@ def reference_configuration(model: pin.Model, mapping: LegMapping, posture: Post
                 value = mapped[name]
             elif name in posture.joints:
                 value = posture.joints[name]
-                if not lo - 1e-12 <= value <= hi + 1e-12:
+                if not lo <= value <= hi:
                     raise InputError(posture.source, f"joint '{name}' = {value} is outside its limits [{lo}, {hi}]")
             else:
                 value = float(np.clip(0.0, lo, hi))

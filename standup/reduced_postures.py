@@ -85,7 +85,7 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
                                          "give [crouch] ankle, knee, hip in the posture file")
             notes[name] = (f"deepest knee (step {cfg['crouch_knee_step_rad']} rad from the upper limit) with the trunk "
                            f"upright and the CoM at x = {target:.4f} m over the sole")
-        bad = [j for j, (v, lo, hi) in enumerate(zip(q, lower, upper)) if not lo - 1e-12 <= v <= hi + 1e-12]
+        bad = [j for j, (v, lo, hi) in enumerate(zip(q, lower, upper)) if not lo <= v <= hi]
         if bad:
             joint = ("ankle", "knee", "hip")[bad[0]]
             raise InputError(source, f"{name} {joint} = {q[bad[0]]:.4f} rad is outside [{lower[bad[0]]:.4f}, {upper[bad[0]]:.4f}]")
