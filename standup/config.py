@@ -11,9 +11,18 @@ from typing import Any
 from standup.exceptions import InputError
 
 #: Dotted keys whose values may take either sign (all other numbers keep their default's sign).
-SIGNED_KEYS: set[str] = set()
+SIGNED_KEYS: set[str] = {"reduce.stand_knee_rad"}
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
+
+# learning: the simulator, Eq. 5 reward and Q(lambda) (standup/sim.py, standup/learning.py)
+SIGNED_KEYS |= {"reward.fail", "reward.timeout", "learning.initial_q"}
+CHOICES.update({
+    "sim.torso_pitch": ("blend", "upright"),
+    "sim.fall_criterion": ("zmp", "hip"),
+    "sim.command_hold": ("ramp", "step"),
+    "learning.trace_kind": ("replacing", "accumulating"),
+})
 
 
 def default_config() -> dict[str, Any]:
