@@ -14,6 +14,7 @@ from standup.exceptions import InputError
 SIGNED_KEYS: set[str] = set()
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
+CHOICES["viz.compare_layout"] = ("ghost", "side")  # viz: how --compare draws the second routine
 
 
 def default_config() -> dict[str, Any]:

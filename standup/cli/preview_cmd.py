@@ -1,0 +1,82 @@
+"""``standup preview``: watch a routine (or two, compared) in the browser with meshcat."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+import webbrowser
+from pathlib import Path
+
+from standup.config import load_config
+from standup.exceptions import InputError
+from standup.model import SagittalModel
+from standup.route import read_route_csv
+from standup.routines import stock_routine
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("preview", help="play a route in the browser (meshcat): robot, CoM, ZMP, sole")
+    p.add_argument("route", metavar="ROUTE.csv", help="route CSV (t,ankle,knee,hip)")
+    p.add_argument("--compare", metavar="ROUTE2.csv|stock",
+                   help="a second route to play in step, or 'stock' for NAO's stock routine (./stock for a file of that name)")
+    p.add_argument("--layout", choices=("ghost", "side"), default=None,
+                   help="how --compare draws the second routine (default: config viz.compare_layout)")
+    p.add_argument("--html", metavar="OUT", help="write one self-contained page that plays offline, and exit")
+    p.add_argument("--force", action="store_true", help="let --html overwrite an existing file")
+    p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
+    p.add_argument("--config", help="TOML file overlaying the defaults")
+    p.add_argument("--no-open", action="store_true", help="live mode: do not open a browser, only print the URL")
+    p.set_defaults(func=run)
+
+
+def load_routes(args, model):
+    """The routes to show, as (name, Route): the route, then the compared one (a file or 'stock')."""
+    routes = [("routine", read_route_csv(args.route))]
+    if args.compare is not None:
+        if args.compare == "stock":
+            routes.append(("compare", stock_routine(model)))
+        else:
+            routes.append(("compare", read_route_csv(args.compare)))
+    return routes
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def run(args) -> int:
+    config = load_config(args.config)
+    model = SagittalModel(args.urdf)
+    routes = load_routes(args, model)
+    if args.html is not None:
+        out = Path(args.html)
+        if out.is_dir():
+            raise InputError(out, "is a directory; --html needs a file name")
+        if out.exists() and not args.force:
+            raise InputError(out, "already exists; choose another --html or pass --force")
+    layout = args.layout or config["viz"]["compare_layout"]
+
+    import viz  # lazily: standup never imports viz at module level
+
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # a kill also stops the server
+    try:
+        with viz.MeshcatSession() as session:
+            preview = viz.build_preview(session.vis, model, routes, config["viz"], layout)
+            for name in preview.skipped_visuals:
+                print(f"standup preview: note: visual '{name}' is not a box, cylinder or sphere; not drawn", file=sys.stderr)
+            if args.html is not None:
+                viz.write_html(session.vis, args.html)
+                print(f"wrote {args.html} ({len(preview.tracks[0].t)} frames at {preview.rate_hz:g} Hz)")
+                return 0
+            print(f"meshcat preview at {session.url}  (Ctrl-C to stop)", flush=True)
+            if not args.no_open:
+                webbrowser.open(session.url, new=2)
+            try:
+                while True:
+                    time.sleep(3600)
+            except KeyboardInterrupt:
+                print("standup preview: stopped the meshcat server", file=sys.stderr)
+                return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)

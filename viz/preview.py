@@ -1,0 +1,94 @@
+"""Build the preview of one or two routines in a meshcat visualizer, and its offline HTML page."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from standup.exceptions import InputError
+from standup.files import atomic_write_text
+from standup.route import Route
+from viz.scene import (Placement, animate, draw_routine, marker_y, set_backdrop, set_side_camera,
+                       side_by_side_offsets, swept_box)
+from viz.shapes import read_shapes
+from viz.timeline import Track, frame_times, make_track
+
+LAYOUTS = ("ghost", "side")
+_RGB_KEYS = ("ghost_rgb", "com_rgb", "zmp_rgb", "sole_rgb", "background_top_rgb", "background_bottom_rgb", "floor_rgb")
+
+
+@dataclass
+class Preview:
+    """What was drawn: the tracks (common frame times), their x offsets, the camera, skipped visuals."""
+
+    tracks: list[Track]
+    offsets: list[float]
+    camera: dict
+    skipped_visuals: list[str]
+    rate_hz: float
+
+
+def check_viz_config(cfg: dict, source="config [viz]") -> None:
+    """Raise InputError for colours that are not three numbers in [0, 1], an opacity outside
+    (0, 1], or an unknown layout."""
+    for key in _RGB_KEYS:
+        v = cfg[key]
+        if len(v) != 3 or not all(isinstance(c, (int, float)) and 0.0 <= c <= 1.0 for c in v):
+            raise InputError(source, f"'viz.{key}' must be three numbers in [0, 1], not {v!r}")
+    if not 0.0 < cfg["ghost_opacity"] <= 1.0:
+        raise InputError(source, f"'viz.ghost_opacity' must be in (0, 1], not {cfg['ghost_opacity']!r}")
+    if cfg["compare_layout"] not in LAYOUTS:
+        raise InputError(source, f"'viz.compare_layout' must be one of {', '.join(LAYOUTS)}")
+
+
+def build_preview(vis, model, routes: list[tuple[str, Route]], cfg: dict, layout: str = "ghost") -> Preview:
+    """Draw ``routes`` (one, or two to compare) with ``model``'s shapes into ``vis`` and set the
+    animation playing. All routines share one time base: frames at ``cfg['frame_rate_hz']`` up to
+    the longest routine, the shorter one holding its last posture. With two routines, ``layout``
+    'ghost' overlays the second, translucent, on the first; 'side' puts it beside the first
+    along x (the camera looks along y, so a y offset would hide one robot behind the other)."""
+    check_viz_config(cfg)
+    if layout not in LAYOUTS:
+        raise InputError("--layout", f"must be one of {', '.join(LAYOUTS)}")
+    shapes, skipped = read_shapes(model)
+    if not shapes:
+        raise InputError(model.urdf_path, "has no box, cylinder or sphere visuals to draw")
+    rate = float(cfg["frame_rate_hz"])
+    times = frame_times(max(r.duration_s for _, r in routes), rate)
+    tracks = [make_track(name, r, model, times, cfg) for name, r in routes]
+    places = [Placement()]
+    offsets = [0.0]
+    if len(tracks) > 1:
+        if layout == "side":
+            offsets = side_by_side_offsets(model, shapes, tracks, cfg["side_gap_m"])
+            tint = tuple(cfg["ghost_rgb"])
+            places = [Placement(offset_x=offsets[0])] + [Placement(offset_x=o, tint=tint) for o in offsets[1:]]
+        else:
+            offsets = [0.0] * len(tracks)
+            ghost = Placement(tint=tuple(cfg["ghost_rgb"]), opacity=cfg["ghost_opacity"])
+            places = [Placement()] + [ghost] * (len(tracks) - 1)
+    y_mark = marker_y(shapes, model, tracks, cfg["marker_radius_m"])
+    vis.delete()
+    set_backdrop(vis, cfg)
+    for track, place in zip(tracks, places):
+        draw_routine(vis, _node(track), model, shapes, place, cfg)
+    anim = animate(vis, {_node(t): t for t in tracks}, model, shapes, rate, y_mark)
+    lo, hi = swept_box(model, shapes, tracks, offsets)
+    camera = set_side_camera(vis, lo, hi, cfg)
+    vis.set_animation(anim, play=True, repetitions=int(cfg["repetitions"]))
+    return Preview(tracks, offsets, camera, skipped, rate)
+
+
+def _node(track: Track) -> str:
+    """The scene path segment of a track (meshcat paths split on '/')."""
+    return track.name.replace("/", "_")
+
+
+def write_html(vis, out: str | Path) -> Path:
+    """Write the scene, with its animation, as one self-contained HTML page (atomically)."""
+    html = vis.static_html()
+    if "MeshCat.Viewer" not in html:
+        raise RuntimeError("meshcat returned no viewer page")
+    return atomic_write_text(out, html)
