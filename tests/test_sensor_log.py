@@ -1,0 +1,140 @@
+"""Reading and writing the robot sensor log CSV: names, merging of the legs, and bad logs."""
+
+import numpy as np
+import pytest
+
+from standup import naoqi_joints
+from standup.exceptions import InputError
+from standup.model import SagittalModel
+from standup.routines import stock_routine
+from standup.sensor_log import (SensorLog, almemory_key, find_gaps, planar_route, read_sensor_log,
+                                write_sensor_log_csv)
+
+JOINTS = ("AnklePitch", "KneePitch", "HipPitch")
+
+
+@pytest.fixture(scope="module")
+def model():
+    return SagittalModel()
+
+
+def _two_leg_log(n=20):
+    """A hand-made log whose legs differ: left = base + 0.01, right = base - 0.01."""
+    t = np.arange(n) * 0.01
+    base = np.column_stack([np.linspace(-1.1, 0.08, n), np.linspace(2.1, -0.09, n), np.linspace(-0.7, 0.12, n)])
+    ch = {}
+    for k, j in enumerate(JOINTS):
+        ch[f"L{j}_position"] = base[:, k] + 0.01
+        ch[f"R{j}_position"] = base[:, k] - 0.01
+        ch[f"L{j}_current"] = np.full(n, 0.1 * (k + 1))
+        ch[f"R{j}_current"] = np.full(n, 0.2 * (k + 1))
+    return SensorLog(t, ch), base
+
+
+def test_positions_are_averaged_and_currents_summed_over_the_legs():
+    log, base = _two_leg_log()
+    np.testing.assert_allclose(log.position(), base, atol=1e-15)
+    np.testing.assert_allclose(log.current()[0], [0.3, 0.6, 0.9])
+
+
+@pytest.mark.parametrize("names", ["almemory", "short"])
+def test_written_log_reads_back_identically(tmp_path, names):
+    log, _ = _two_leg_log()
+    log.extra["Device/SubDeviceList/Battery/Charge/Sensor/Value"] = np.full(len(log.t), 0.9)
+    path = write_sensor_log_csv(tmp_path / "log.csv", log, names=names)
+    header = path.read_text().splitlines()[0].split(",")
+    assert ("Device/SubDeviceList/LKneePitch/ElectricCurrent/Sensor/Value" in header) == (names == "almemory")
+    back = read_sensor_log(path)
+    np.testing.assert_array_equal(back.t, log.t)
+    for k, v in log.channels.items():
+        np.testing.assert_array_equal(back.channels[k], v)
+    assert "Device/SubDeviceList/Battery/Charge/Sensor/Value" in back.extra
+
+
+def test_other_almemory_keys_are_passed_over(tmp_path):
+    log, base = _two_leg_log()
+    text = _csv(log, extra={"Device/SubDeviceList/InertialSensor/AccX/Sensor/Value": "0.1",
+                            "Device/SubDeviceList/LHipRoll/Position/Sensor/Value": "0.05",
+                            "Device/SubDeviceList/LKneePitch/Temperature/Sensor/Value": "40"})
+    p = tmp_path / "log.csv"
+    p.write_text(text)
+    back = read_sensor_log(p)
+    np.testing.assert_allclose(back.position(), base, atol=1e-12)
+    assert len(back.extra) == 3
+
+
+def test_planar_route_of_a_log_of_a_route_is_the_route(model):
+    route = stock_routine(model, 4.0, 0.01)
+    log = SensorLog.from_planar(model, route.t, route.q, current=np.ones((len(route), 3)))
+    np.testing.assert_allclose(planar_route(model, log).q, route.q, atol=1e-12)
+    np.testing.assert_allclose(log.current(), 1.0)
+    # NAO's HipPitch at Crouch is in the log, not the planar hip
+    assert log.channels["LHipPitch_position"][0] == pytest.approx(model.posture_extras["naoqi"]["crouch"]["HipPitch"])
+
+
+def _csv(log, extra=None, drop=(), rename=None):
+    cols = [c for c in log.channels if c not in drop]
+    header = ["t"] + [almemory_key(c) for c in cols] + list((extra or {}).keys())
+    if rename:
+        header = [rename.get(h, h) for h in header]
+    lines = [",".join(header)]
+    for i, t in enumerate(log.t):
+        lines.append(",".join([repr(float(t))] + [repr(float(log.channels[c][i])) for c in cols] + list((extra or {}).values())))
+    return "\n".join(lines) + "\n"
+
+
+def _expect_error(tmp_path, text, *words):
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    with pytest.raises(InputError) as err:
+        read_sensor_log(p)
+    for w in words:
+        assert w in str(err.value)
+    return err.value
+
+
+def test_missing_joint_is_named(tmp_path):
+    log, _ = _two_leg_log()
+    _expect_error(tmp_path, _csv(log, drop=("RHipPitch_position",)), "RHipPitch_position", "missing")
+
+
+def test_current_for_only_some_joints_is_an_error(tmp_path):
+    log, _ = _two_leg_log()
+    _expect_error(tmp_path, _csv(log, drop=("LAnklePitch_current",)), "LAnklePitch_current")
+
+
+def test_unknown_column_is_named(tmp_path):
+    log, _ = _two_leg_log()
+    _expect_error(tmp_path, _csv(log, extra={"temperature": "3"}), "unknown column 'temperature'")
+    _expect_error(tmp_path, _csv(log, extra={"Device/SubDeviceList/Wheel/Speed/Sensor/Value": "3"}), "Wheel")
+
+
+def test_nan_sample_is_named_with_its_row(tmp_path):
+    log, _ = _two_leg_log()
+    log.channels["LKneePitch_position"][4] = np.nan
+    _expect_error(tmp_path, _csv(log), "NaN", "LKneePitch/Position", "row 5")
+
+
+def test_empty_cell_is_not_filled(tmp_path):
+    log, _ = _two_leg_log()
+    lines = _csv(log).splitlines()
+    cells = lines[3].split(",")
+    cells[2] = ""
+    lines[3] = ",".join(cells)
+    _expect_error(tmp_path, "\n".join(lines) + "\n", "row 3")
+
+
+def test_non_increasing_time_is_named_with_its_row(tmp_path):
+    log, _ = _two_leg_log()
+    log.t[7] = log.t[6]
+    _expect_error(tmp_path, _csv(log), "time not increasing", "row 8")
+
+
+def test_duplicate_channel_under_both_names_is_an_error(tmp_path):
+    log, _ = _two_leg_log()
+    _expect_error(tmp_path, _csv(log, extra={"LKneePitch_position": "0.1"}), "repeats")
+
+
+def test_gaps_are_found_not_hidden():
+    t = np.array([0.0, 0.01, 0.02, 0.05, 0.06])
+    assert find_gaps(t, 1.5) == [(4, pytest.approx(0.03))]
