@@ -14,6 +14,7 @@ from standup.exceptions import InputError
 SIGNED_KEYS: set[str] = set()
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
+CHOICES["evaluation.power_std_of"] = ("abs", "signed")  # energy: Eq. 7 of |power| or signed power
 
 
 def default_config() -> dict[str, Any]:

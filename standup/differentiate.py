@@ -1,0 +1,48 @@
+"""Smooth differentiation of sampled joint angles: Savitzky-Golay fits on a uniform time grid.
+
+Each sample's value, velocity and acceleration come from a least-squares polynomial of order
+``[evaluation] smoothing_order`` fitted to the samples in a window of ``smoothing_window_s``
+around it (``scipy.signal.savgol_filter``, ``mode='interp'``: at the two ends the polynomial
+fitted to the first / last full window is evaluated). A polynomial of that order or lower is
+reproduced exactly; noise is averaged over the window. Samples must be uniform in time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from standup.exceptions import InputError
+
+
+def window_samples(window_s: float, dt_s: float, order: int, n: int) -> int:
+    """The odd window length in samples for ``window_s`` at step ``dt_s``, capped at ``n``."""
+    w = int(round(window_s / dt_s))
+    w += 1 - w % 2  # odd
+    w = max(w, order + 2 if (order + 2) % 2 else order + 3)
+    if w > n:
+        w = n if n % 2 else n - 1
+    if w <= order:
+        raise InputError("smoothing", f"{n} samples are too few for a Savitzky-Golay fit of order {order}")
+    return w
+
+
+def smooth_derivatives(q, dt_s: float, window_s: float, order: int):
+    """(q_smooth, velocity, acceleration), each shaped like ``q`` (N, ...), sample step ``dt_s``
+    (s); units rad, rad/s, rad/s^2 for angles in rad."""
+    q = np.asarray(q, dtype=float)
+    w = window_samples(window_s, dt_s, order, len(q))
+    kw = dict(window_length=w, polyorder=order, delta=dt_s, axis=0, mode="interp")
+    return savgol_filter(q, deriv=0, **kw), savgol_filter(q, deriv=1, **kw), savgol_filter(q, deriv=2, **kw)
+
+
+def uniform_grid(duration_s: float, dt_s: float) -> np.ndarray:
+    """Times 0..duration_s with the step nearest ``dt_s`` that divides the duration evenly."""
+    n = max(1, int(round(duration_s / dt_s)))
+    return np.linspace(0.0, duration_s, n + 1)
+
+
+def is_uniform(t, dt_s: float, rtol: float = 1e-6) -> bool:
+    """Whether ``t`` is already a uniform grid of step ``dt_s`` (relative tolerance ``rtol``)."""
+    steps = np.diff(np.asarray(t, float))
+    return steps.size > 0 and bool(np.all(np.abs(steps - dt_s) <= rtol * dt_s))

@@ -1,0 +1,55 @@
+"""The DC motor model's current, P = V I, and the least-squares fit of the torque constant."""
+
+import numpy as np
+import pytest
+
+from standup.config import load_config, overlay
+from standup.electrical import DCMotorModel, electrical_power_w, fit_torque_constant
+from standup.exceptions import InputError
+
+
+@pytest.fixture
+def motor():
+    return DCMotorModel.from_config(load_config())
+
+
+def test_current_is_torque_over_gear_efficiency_and_kt_plus_no_load_when_moving(motor):
+    tau = np.array([[2.0, -1.0, 0.0]])
+    omega = np.array([[1.0, 0.0, 0.01]])
+    per_motor_nm = np.abs(tau) / 2
+    expect = per_motor_nm / (130.85 * motor.gear_efficiency * motor.torque_constant_nm_a)
+    expect += motor.no_load_current_a * np.array([[1.0, 0.0, 0.01 / motor.still_speed_rad_s]])
+    np.testing.assert_allclose(motor.motor_current(tau, omega), expect, rtol=1e-12)
+    np.testing.assert_allclose(motor.joint_current(tau, omega), 2 * expect, rtol=1e-12)
+
+
+def test_electrical_power_is_voltage_times_current():
+    assert electrical_power_w(0.193, 24.8) == pytest.approx(4.7864)  # Table 1, QL ankle
+
+
+def test_terminal_voltage_adds_back_emf_at_motor_speed(motor):
+    v = motor.terminal_voltage(np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0]]))
+    assert v[0, 0] == pytest.approx(motor.winding_resistance_ohm * motor.no_load_current_a
+                                    + motor.torque_constant_nm_a * 130.85)
+
+
+def test_fit_recovers_the_torque_constant_of_synthetic_noisy_currents(motor):
+    rng = np.random.default_rng(3)
+    n = 400
+    tau = np.column_stack([np.linspace(-1.2, 0.2, n), 2.8 * np.cos(np.linspace(0, 2, n)), 0.1 * np.sin(np.linspace(0, 5, n))])
+    omega = np.column_stack([np.sin(np.linspace(0, 3, n))] * 3)
+    kt_true, i0_true = 0.02, 0.05
+    c = 1.0 / (motor.gear_ratio * motor.gear_efficiency * kt_true)
+    frac = np.minimum(1, np.abs(omega) / motor.still_speed_rad_s)
+    current = np.abs(tau) * c + 2 * i0_true * frac + rng.normal(0, 0.005, size=tau.shape)
+    fit = fit_torque_constant(motor, tau, omega, current)
+    assert fit.torque_constant_nm_a["pooled"] == pytest.approx(kt_true, rel=0.02)
+    assert fit.torque_constant_nm_a["knee"] == pytest.approx(kt_true, rel=0.02)
+    assert fit.no_load_current_a["pooled"] == pytest.approx(i0_true, abs=0.005)
+    assert fit.r2["knee"] > 0.99
+
+
+def test_efficiency_above_one_is_bad_input():
+    cfg = overlay(load_config(), {"electrical": {"gear_efficiency": 1.5}})
+    with pytest.raises(InputError, match="gear_efficiency"):
+        DCMotorModel.from_config(cfg)
