@@ -75,7 +75,7 @@ def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, confi
     """Ankle and knee held at Stand, the hip swings: the trunk is a pendulum on a fixed axis, so
     tau = J a + m g x_c (x_c the trunk CoM's horizontal lever from the hip), independent of RNEA."""
     q0 = model.posture("stand")
-    amp, big_w = 0.3, 2 * np.pi * 0.5
+    amp, big_w = 0.3, 2 * np.pi * 0.25  # one swing in 4 s, the time scale of a stand-up
     t = np.arange(0, 4.0 + 1e-9, 0.01)
     q = np.tile(q0, (len(t), 1))
     q[:, 2] = q0[2] + amp * np.sin(big_w * t)
@@ -100,7 +100,7 @@ def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, confi
     # Pinocchio agrees with the pendulum at a sample (the model is what we think it is)
     np.testing.assert_allclose(ev.tau[100, 2], tau(t[100]), rtol=1e-3)
     big_t = 4.0
-    pts = list(np.arange(0.5, 4.0, 1.0))  # zero crossings of the speed
+    pts = [1.0, 3.0]  # zero crossings of the speed
     expect = {
         "mean_abs_power_w": quad(lambda s: abs(tau(s) * speed(s)), 0, big_t, points=pts, limit=200)[0] / big_t,
         "lost_energy": quad(lambda s: tau(s) ** 2, 0, big_t, limit=200)[0] / big_t,

@@ -1,0 +1,62 @@
+"""``standup analyze-log``: power and energy of a recorded robot sensor log, with its measured currents."""
+
+from __future__ import annotations
+
+import sys
+
+from standup import report
+from standup.config import config_to_toml, load_config
+from standup.electrical import DCMotorModel, fit_torque_constant
+from standup.energy import Motion, evaluate_motion, motion_from_log
+from standup.exceptions import InputError
+from standup.files import atomic_write_json, atomic_write_text, prepare_out_dir
+from standup.model import SagittalModel
+from standup.sensor_log import read_sensor_log
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("analyze-log", help="power, energy, CoM and ZMP of a robot sensor log (measured currents)")
+    p.add_argument("log", metavar="LOG.csv", help="sensor log CSV (ALMemory keys or short names, both legs)")
+    p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
+    p.add_argument("--config", help="a TOML file overlaying the defaults")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--force", action="store_true", help="overwrite an earlier run in --out")
+    p.set_defaults(func=run)
+
+
+def analyze(model, log, config: dict):
+    """(measured Evaluation, motor-model Evaluation of the same motion, torque-constant fit dict)."""
+    if log.current() is None:
+        raise InputError(log.source, "no current columns (e.g. LKneePitch_current): analyze-log needs measured currents")
+    motion = motion_from_log(model, log, config, "log")
+    measured = evaluate_motion(model, motion, config)
+    bare = Motion(motion.t, motion.q, motion.v, motion.a, None, "DC motor model", [])
+    modelled = evaluate_motion(model, bare, config)
+    fit = fit_torque_constant(DCMotorModel.from_config(config), measured.tau, motion.v, measured.current).as_dict()
+    return measured, modelled, fit
+
+
+def run(args) -> int:
+    config = load_config(args.config)
+    model = SagittalModel(args.urdf)
+    log = read_sensor_log(args.log)
+    measured, modelled, fit = analyze(model, log, config)
+    out = prepare_out_dir(args.out, args.force)
+    m = measured.metrics
+    m["label"] = str(args.log)
+    metrics = {**m, "motor_model": {"joints": {j: {k: modelled.metrics["joints"][j][k] for k in ("mean_current_a", "electrical_power_w")}
+                                               for j in ("ankle", "knee", "hip")},
+                                    "total": {k: modelled.metrics["total"][k] for k in ("mean_current_a", "electrical_power_w")}},
+               "torque_constant_fit": fit, "urdf": str(model.urdf_path)}
+    report.write_figures(out, [measured], extra_current=[("DC motor model", modelled.motion.t, modelled.current)])
+    atomic_write_text(out / "config.toml", config_to_toml(config))
+    atomic_write_json(out / "metrics.json", metrics)
+    atomic_write_text(out / "report.md", report.single_markdown(m, str(args.log), modelled.metrics, fit))
+    for note in m["notes"]:
+        print(f"note: {note}", file=sys.stderr)
+    t = m["total"]
+    print(f"{args.log}: electrical power {t['electrical_power_w']:.3f} W (measured current {t['mean_current_a']:.3f} A), "
+          f"lost energy {t['lost_energy']:.4g}, mean mechanical power {t['mean_abs_power_w']:.4g} W; "
+          f"fitted Kt {fit['torque_constant_nm_a']['pooled']:.4g} N m/A")
+    print(f"wrote {out}/metrics.json, report.md and figures")
+    return 0

@@ -1,0 +1,38 @@
+"""``standup evaluate``: a routine's power and energy against a baseline (paper Tables 1-2, Figs. 4-9)."""
+
+from __future__ import annotations
+
+import sys
+
+from standup.comparison import load_motion, write_comparison
+from standup.config import load_config
+from standup.files import prepare_out_dir
+from standup.model import SagittalModel
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("evaluate", help="power, energy, CoM and ZMP of a route against a baseline (Tables 1-2, Figs. 4-9)")
+    p.add_argument("route", metavar="ROUTE.csv", help="the routine: a route CSV (t,ankle,knee,hip) or a sensor log")
+    p.add_argument("--baseline", default="stock", metavar="stock|ROUTE2.csv|LOG.csv",
+                   help="what to compare with: the reconstructed stock routine (default), a route, or a sensor log")
+    p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
+    p.add_argument("--config", help="a TOML file overlaying the defaults")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--force", action="store_true", help="overwrite an earlier run in --out")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    config = load_config(args.config)
+    model = SagittalModel(args.urdf)
+    routine = load_motion(args.route, model, config)
+    baseline = load_motion(args.baseline, model, config)
+    out = prepare_out_dir(args.out, args.force)
+    ev_a, ev_b, metrics = write_comparison(out, model, config, routine, baseline)
+    for note in ev_a.metrics["notes"] + ev_b.metrics["notes"]:
+        print(f"note: {note}", file=sys.stderr)
+    s = metrics["saving_pct"]["total"]
+    print(f"{ev_a.motion.label} against {ev_b.motion.label}: electrical power saving {s['electrical_power_w']:+.2f} %, "
+          f"lost energy saving {s['lost_energy']:+.2f} %, mean mechanical power saving {s['mean_abs_power_w']:+.2f} %")
+    print(f"wrote {out}/metrics.json, report.md and figures")
+    return 0

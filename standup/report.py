@@ -1,0 +1,195 @@
+"""Figures (PNG) and Markdown tables of evaluated routines, laid out like the paper's Figs. 4-9 and Tables 1-2."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from standup.files import atomic_write_bytes  # noqa: E402
+
+JOINTS = ("ankle", "knee", "hip")
+FIGURES = {
+    "fig4_joint_angles.png": "Joint angles (Fig. 4)",
+    "fig6_current.png": "Current (Fig. 6)",
+    "fig7_velocity_acceleration.png": "Velocity and acceleration (Fig. 7)",
+    "fig8_torque.png": "Torque (Fig. 8)",
+    "fig9_com.png": "CoM trajectory (Fig. 9)",
+}
+
+
+def _save(fig, path: Path) -> Path:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return atomic_write_bytes(path, buf.getvalue())
+
+
+def _per_joint(evals, series, ylabel, title, extra=None):
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6), sharex=True)
+    for k, (ax, j) in enumerate(zip(axes, JOINTS)):
+        for ev in evals:
+            ax.plot(ev.motion.t, series(ev)[:, k], label=ev.motion.label)
+        if extra:
+            for label, t, y, style in extra:
+                ax.plot(t, y[:, k], style, label=label)
+        ax.set_title(j)
+        ax.set_xlabel("t (s)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(ylabel)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title)
+    return fig
+
+
+def write_figures(out_dir: str | Path, evals, extra_current=None) -> list[Path]:
+    """The five figures for one or more ``Evaluation``s, each routine a line. ``extra_current``:
+    optional (label, t, current (N, 3)) drawn dashed in the current figure (e.g. the motor model
+    beside a measured log). Returns the written paths."""
+    out = Path(out_dir)
+    paths = [_save(_per_joint(evals, lambda e: e.motion.q, "angle (rad)", FIGURES["fig4_joint_angles.png"]),
+                   out / "fig4_joint_angles.png")]
+    extra = [(label, t, y, "--") for label, t, y in (extra_current or [])]
+    cur_label = " / ".join(sorted({"measured" if e.current_source == "measured" else "estimated (DC motor model)"
+                                   for e in evals}))
+    paths.append(_save(_per_joint(evals, lambda e: e.current, "current (A), both legs",
+                                  f"{FIGURES['fig6_current.png']}: {cur_label}", extra), out / "fig6_current.png"))
+    fig, axes = plt.subplots(2, 3, figsize=(13, 6.4), sharex=True)
+    for k, j in enumerate(JOINTS):
+        for ev in evals:
+            axes[0, k].plot(ev.motion.t, ev.motion.v[:, k], label=ev.motion.label)
+            axes[1, k].plot(ev.motion.t, ev.motion.a[:, k], label=ev.motion.label)
+        axes[0, k].set_title(j)
+        axes[1, k].set_xlabel("t (s)")
+        for ax in axes[:, k]:
+            ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("velocity (rad/s)")
+    axes[1, 0].set_ylabel("acceleration (rad/s^2)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(FIGURES["fig7_velocity_acceleration.png"])
+    paths.append(_save(fig, out / "fig7_velocity_acceleration.png"))
+    paths.append(_save(_per_joint(evals, lambda e: e.tau, "torque (N m), merged joint", FIGURES["fig8_torque.png"]),
+                       out / "fig8_torque.png"))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    for ev in evals:
+        axes[0].plot(ev.motion.t, ev.com[:, 0] * 1000, label=f"{ev.motion.label} x")
+        axes[0].plot(ev.motion.t, ev.com[:, 1] * 1000, "--", label=f"{ev.motion.label} z")
+        axes[1].plot(ev.com[:, 0] * 1000, ev.com[:, 1] * 1000, label=ev.motion.label)
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("CoM (mm)")
+    axes[1].set_xlabel("CoM x (mm, ahead of the ankle)")
+    axes[1].set_ylabel("CoM z (mm above the sole)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(FIGURES["fig9_com.png"] + ": x(t), z(t) and z against x")
+    paths.append(_save(fig, out / "fig9_com.png"))
+    return paths
+
+
+def _f(x, digits=4) -> str:
+    if x is None:
+        return "n/a"
+    return f"{x:.{digits}g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.3e}"
+
+
+def _pct(x) -> str:
+    return "n/a" if x is None else f"{x:+.2f} %"
+
+
+def table1(a: dict, b: dict, saving: dict, la: str, lb: str) -> str:
+    """Table 1: mean current and electrical input power, with the saving per joint and in total."""
+    src = "measured" if a["current_source"] == "measured" else "DC motor model"
+    src_b = "measured" if b["current_source"] == "measured" else "DC motor model"
+    lines = [f"Current: {la} {src}, {lb} {src_b}. Saving = (baseline - routine) / baseline.", "",
+             f"| joint | current {la} (A) | current {lb} (A) | power {la} (W) | power {lb} (W) | saving |",
+             "|---|---|---|---|---|---|"]
+    for j in (*JOINTS, "total"):
+        ra, rb = (a["joints"][j] if j != "total" else a["total"]), (b["joints"][j] if j != "total" else b["total"])
+        s = saving["joints"][j] if j != "total" else saving["total"]
+        lines.append(f"| {j} | {_f(ra['mean_current_a'])} | {_f(rb['mean_current_a'])} | {_f(ra['electrical_power_w'])} "
+                     f"| {_f(rb['electrical_power_w'])} | {_pct(s['electrical_power_w'])} |")
+    return "\n".join(lines)
+
+
+def table2(a: dict, b: dict, saving: dict, la: str, lb: str) -> str:
+    """Table 2: mechanical power mean (Eq. 6), deviation (Eq. 7), lost energy (Eq. 8) and its change."""
+    lines = [f"| joint | P_avm {la} (W) | P_avm {lb} (W) | P_sd {la} (W) | P_sd {lb} (W) | E_lost {la} | E_lost {lb} "
+             "| change in E_lost | mean abs torque {la} / {lb} (N m) |".replace("{la}", la).replace("{lb}", lb),
+             "|---|---|---|---|---|---|---|---|---|"]
+    for j in (*JOINTS, "total"):
+        ra, rb = (a["joints"][j] if j != "total" else a["total"]), (b["joints"][j] if j != "total" else b["total"])
+        s = saving["joints"][j] if j != "total" else saving["total"]
+        change = None if s["lost_energy"] is None else -s["lost_energy"]
+        lines.append(f"| {j} | {_f(ra['mean_abs_power_w'])} | {_f(rb['mean_abs_power_w'])} | {_f(ra['power_std_w'])} "
+                     f"| {_f(rb['power_std_w'])} | {_f(ra['lost_energy'])} | {_f(rb['lost_energy'])} | {_pct(change)} "
+                     f"| {_f(ra['mean_abs_torque_nm'])} / {_f(rb['mean_abs_torque_nm'])} |")
+    return "\n".join(lines)
+
+
+def com_table(metrics: list[dict], labels: list[str]) -> str:
+    """CoM mean/deviation (mm) and the ZMP's least margin to the sole (mm)."""
+    lines = ["| routine | CoM x mean (mm) | CoM x std (mm) | CoM z mean (mm) | ZMP least margin (mm) |",
+             "|---|---|---|---|---|"]
+    for m, label in zip(metrics, labels):
+        lines.append(f"| {label} | {m['com']['x_mean_m'] * 1000:.2f} | {m['com']['x_std_m'] * 1000:.2f} | "
+                     f"{m['com']['z_mean_m'] * 1000:.1f} | {m['zmp']['min_margin_m'] * 1000:.2f} |")
+    return "\n".join(lines)
+
+
+def figure_list() -> str:
+    return "\n".join(f"- {title}: `{name}`" for name, title in FIGURES.items())
+
+
+def comparison_markdown(a: dict, b: dict, saving: dict, la: str, lb: str, header: str = "") -> str:
+    """report.md of ``standup evaluate``: Tables 1 and 2, CoM/ZMP, notes, figures."""
+    notes = a.get("notes", []) + b.get("notes", [])
+    if abs(a["duration_s"] - b["duration_s"]) > 1e-6:
+        notes.append(f"the routines last {a['duration_s']:.3f} s and {b['duration_s']:.3f} s: the paper compares 4 s routines")
+    parts = [header or f"# Evaluation: {la} against {lb}", "",
+             f"Both routines on a {a['dt_s'] * 1000:.1f} ms grid, {a['duration_s']:.2f} s and {b['duration_s']:.2f} s; "
+             "torques by RNEA on the sagittal model, velocities and accelerations by Savitzky-Golay differentiation, "
+             "integrals by the trapezoid rule.", "",
+             "## Table 1: electrical current and power", "", table1(a, b, saving, la, lb), "",
+             "## Table 2: mechanical power and lost energy", "",
+             "E_lost is Eq. 8, (1/T) int tau^2 dt (N^2 m^2, the paper's 'Joule'); change = (routine - baseline) / baseline.",
+             "", table2(a, b, saving, la, lb), "", "## Centre of mass and ZMP", "", com_table([a, b], [la, lb]), ""]
+    if notes:
+        parts += ["## Notes", ""] + [f"- {n}" for n in notes] + [""]
+    parts += ["## Figures", "", figure_list(), ""]
+    return "\n".join(parts)
+
+
+def single_markdown(m: dict, label: str, model_m: dict | None = None, fit: dict | None = None) -> str:
+    """report.md of ``standup analyze-log``: one routine's tables, the motor model beside the measurement."""
+    parts = [f"# Sensor log analysis: {label}", "",
+             f"{m['samples']} samples at {m['dt_s'] * 1000:.1f} ms, {m['duration_s']:.2f} s; current {m['current_source']}.", "",
+             "| joint | current (A) | electrical power (W) | P_avm (W) | P_sd (W) | E_lost | mean abs torque (N m) |",
+             "|---|---|---|---|---|---|---|"]
+    for j in (*JOINTS, "total"):
+        r = m["joints"][j] if j != "total" else m["total"]
+        parts.append(f"| {j} | {_f(r['mean_current_a'])} | {_f(r['electrical_power_w'])} | {_f(r['mean_abs_power_w'])} | "
+                     f"{_f(r['power_std_w'])} | {_f(r['lost_energy'])} | {_f(r['mean_abs_torque_nm'])} |")
+    parts += ["", com_table([m], [label]), ""]
+    if model_m is not None:
+        parts += ["## DC motor model against the measured current", "",
+                  "| joint | measured (A) | model (A) |", "|---|---|---|"]
+        for j in JOINTS:
+            parts.append(f"| {j} | {_f(m['joints'][j]['mean_current_a'])} | {_f(model_m['joints'][j]['mean_current_a'])} |")
+        parts.append("")
+    if fit is not None:
+        parts += ["## Torque constant fitted from this log", "", fit["method"] + ".", "",
+                  "| joint | Kt (N m/A) | no-load current per motor (A) | R^2 | rms residual (A) |", "|---|---|---|---|---|"]
+        for j in (*JOINTS, "pooled"):
+            parts.append(f"| {j} | {_f(fit['torque_constant_nm_a'][j])} | {_f(fit['no_load_current_a'][j])} | "
+                         f"{_f(fit['r2'][j], 3)} | {_f(fit['rms_residual_a'][j], 3)} |")
+        parts.append("")
+    if m.get("notes"):
+        parts += ["## Notes", ""] + [f"- {n}" for n in m["notes"]] + [""]
+    parts += ["## Figures", "", figure_list(), ""]
+    return "\n".join(parts)
