@@ -13,6 +13,7 @@ COMMANDS = [
     "model_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
+    "reproduce_cmd",
 ]
 
 

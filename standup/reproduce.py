@@ -1,0 +1,155 @@
+"""The main job: the paper's whole protocol (calibrate, best of N, the 4 s routine, evaluation against
+the stock routine) and a report that puts our numbers beside the paper's."""
+
+from __future__ import annotations
+
+import copy
+import time
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+from standup.comparison import stock_motion, write_comparison
+from standup.config import config_to_toml
+from standup.energy import motion_from_route
+from standup.files import atomic_write_json, atomic_write_text
+from standup.route import write_route_csv
+
+JOINTS = ("ankle", "knee", "hip")
+GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
+
+
+def paper_results() -> dict:
+    """The paper's Tables 1 and 2 and CoM figures (``standup/paper_results.toml``)."""
+    return tomllib.loads(resources.files("standup").joinpath("paper_results.toml").read_text())
+
+
+def quick_config(config: dict) -> dict:
+    """``config`` with ``[reproduce.quick]`` applied: fewer episodes, runs and grid values."""
+    q = config["reproduce"]["quick"]
+    out = copy.deepcopy(config)
+    out["learning"]["episodes"] = q["episodes"]
+    out["calibration"]["runs"] = q["runs"]
+    out["calibration"]["best_runs"] = q["best_runs"]
+    out["calibration"]["grid"] = {k: list(q[k]) for k in GRID_KEYS}
+    return out
+
+
+@dataclass
+class ReproduceResult:
+    """What the main job produced (paths and the headline numbers)."""
+
+    out_dir: Path
+    best_params: dict
+    winner_reward: float
+    winner_outcome: str
+    metrics: dict
+    wall_s: float
+    notes: list[str] = field(default_factory=list)
+
+
+def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False, workers: int | None = None,
+                  backend: str = "local", progress: bool = True) -> ReproduceResult:
+    """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
+    stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
+    (``quick`` applies ``[reproduce.quick]``). Everything goes under ``out_dir``."""
+    from standup.calibration import config_fingerprint, config_with_params, run_best, run_calibration
+    from standup.grid import grid_from_mapping
+    from standup.learning import learn
+    from standup.resample import route_4s
+
+    start = time.perf_counter()
+    out = Path(out_dir)
+    cfg = quick_config(config) if quick else config
+    atomic_write_text(out / "config.toml", config_to_toml(cfg))
+    grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
+    cal = run_calibration(model, cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
+                          progress=progress)
+    best = run_best(model, cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
+                    progress=progress, calibrated_with=config_fingerprint(cfg))
+    winner = next(r for r in best.records if r["run"] == best.winner_run)
+    notes = list(best.warnings)
+    # Learning is reproducible from its seed: run the winner again here to hold its greedy route.
+    result = learn(model, config_with_params(cfg, best.params), winner["seed"])
+    if abs(result.greedy_reward - winner["reward"]) > 1e-9:
+        notes.append(f"re-running the winner gave reward {result.greedy_reward} instead of {winner['reward']}")
+    if result.greedy_outcome != "stood":
+        notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
+                     "compares a failed motion with the stock routine")
+    learned = result.greedy_route
+    routine = route_4s(learned, cfg)
+    write_route_csv(out / "route_learned.csv", learned)
+    write_route_csv(out / "route_4s.csv", routine)
+    motion = motion_from_route(routine, cfg, "Q-learning")
+    ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock_motion(model, cfg),
+                                           header="# Evaluation: the learned 4 s routine against the stock routine")
+    wall = time.perf_counter() - start
+    summary = {
+        "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,
+        "calibration_sets": len(grid), "runs_per_set": cal.runs_per_set, "best_runs": len(best.records),
+        "winner_run": best.winner_run, "winner_seed": winner["seed"], "winner_reward": winner["reward"],
+        "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
+        "wall_s": wall, "notes": notes,
+    }
+    metrics = {**metrics, "protocol": summary, "paper": paper_results()}
+    atomic_write_json(out / "metrics.json", metrics)
+    atomic_write_text(out / "report.md", reproduce_markdown(metrics, summary))
+    return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
+
+
+def _pct(x) -> str:
+    return "n/a" if x is None else f"{x:+.1f} %"
+
+
+def reproduce_markdown(metrics: dict, summary: dict) -> str:
+    """The main job's report: our savings beside the paper's, then the protocol and the full tables."""
+    paper = paper_results()
+    s, a, b = metrics["saving_pct"], metrics["routine"], metrics["baseline"]
+    lines = ["# Reproduction of Elibol et al., Tables 1 and 2", ""]
+    if summary["quick"]:
+        lines += ["**Quick run** (`--quick`, a tiny grid and few episodes): these numbers only show that every "
+                  "stage works; they are not a reproduction.", ""]
+    lines += ["Saving = (stock - learned) / stock, positive when the learned routine needs less. The paper's Table 2 "
+              "gives *changes* in lost energy, the negative of a saving. Our currents come from the DC motor model "
+              "(the paper's were measured on the robot); the stock routine is a reconstruction (minimum-jerk "
+              "Crouch -> Stand in 4 s).", "",
+              "| quantity | paper | ours |", "|---|---|---|"]
+    t1 = paper["table1"]["electrical_power_w"]["saving_pct"]
+    for j in ("total", *JOINTS):
+        ours = s["total"] if j == "total" else s["joints"][j]
+        lines.append(f"| electrical power saving, {j} (Table 1) | {_pct(t1[j])} | {_pct(ours['electrical_power_w'])} |")
+    t2 = paper["table2"]["lost_energy"]["change_pct"]
+    for j in JOINTS:
+        ours = s["joints"][j]["lost_energy"]
+        lines.append(f"| lost energy change, {j} (Table 2) | {_pct(t2[j])} | {_pct(None if ours is None else -ours)} |")
+    ours_total = s["total"]["lost_energy"]
+    lines.append(f"| lost energy change, total | n/a | {_pct(None if ours_total is None else -ours_total)} |")
+    com = paper["com"]
+    lines += [f"| CoM x mean, learned (mm) | {com['ql']['x_mean_mm']} | {a['com']['x_mean_m'] * 1000:.1f} |",
+              f"| CoM x mean, stock (mm) | {com['stock']['x_mean_mm']} | {b['com']['x_mean_m'] * 1000:.1f} |",
+              f"| CoM x std, learned (mm) | {com['ql']['x_std_mm']} | {a['com']['x_std_m'] * 1000:.1f} |",
+              f"| CoM x std, stock (mm) | {com['stock']['x_std_mm']} | {b['com']['x_std_m'] * 1000:.1f} |", ""]
+    lines += ["## Side by side, per joint", "", "| joint | quantity | paper QL | paper stock | ours learned | ours stock |",
+              "|---|---|---|---|---|---|"]
+    rows = [("electrical power (W)", "table1", "electrical_power_w"), ("mean |mech. power| (W)", "table2", "mean_abs_power_w"),
+            ("mech. power std (W)", "table2", "power_std_w"), ("lost energy", "table2", "lost_energy")]
+    for j in JOINTS:
+        for name, table, key in rows:
+            p = paper[table][key]
+            lines.append(f"| {j} | {name} | {p['ql'][j]:.4g} | {p['stock'][j]:.4g} | {a['joints'][j][key]:.4g} | "
+                         f"{b['joints'][j][key]:.4g} |")
+    lines += ["", "## Protocol", "",
+              f"- calibration: {summary['calibration_sets']} parameter sets x {summary['runs_per_set']} runs; best set "
+              + ", ".join(f"{k} = {v:g}" for k, v in summary["best_params"].items())
+              + f" (mean reward {summary['calibration_score']:.4f})",
+              f"- best of {summary['best_runs']}: run {summary['winner_run']} (seed {summary['winner_seed']}), reward "
+              f"{summary['winner_reward']:.4f}, outcome '{summary['winner_outcome']}', learned route "
+              f"{summary['learned_duration_s']:.2f} s, resampled to the 4 s routine",
+              f"- wall time {summary['wall_s']:.0f} s", ""]
+    if summary["notes"]:
+        lines += ["## Notes", ""] + [f"- {n}" for n in summary["notes"]] + [""]
+    lines += ["## Files", "", "- `calibration/`, `best/`: the protocol's runs (standup calibrate / best outputs)",
+              "- `route_learned.csv`: the winner's greedy route; `route_4s.csv`: the 4 s routine that is evaluated",
+              "- `evaluation/`: metrics.json, report.md (full Tables 1 and 2) and Figs. 4, 6-9", ""]
+    return "\n".join(lines)
