@@ -78,7 +78,10 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
         notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
                      "compares a failed motion with the stock routine")
     learned = result.greedy_route
-    routine = route_4s(learned, cfg)
+    routine = route_4s(learned, model, cfg)
+    if abs(routine.duration_s - cfg["evaluation"]["routine_duration_s"]) > 1e-9:
+        notes.append(f"the resampled routine lasts {routine.duration_s} s but the stock routine "
+                     f"{cfg['evaluation']['routine_duration_s']} s ([resample] vs [evaluation])")
     write_route_csv(out / "route_learned.csv", learned)
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
