@@ -69,6 +69,8 @@ NAO_JOINTS = frozenset(
 NAO_OTHER_DEVICES = frozenset(
     ["InertialSensor", "Battery", "LFoot", "RFoot", "US", "ChestBoard", "Head", "Platform", "Face", "Ears",
      "LHand", "RHand", "Back", "Motion", "Leds"])
+#: ALMemory keys outside Device/SubDeviceList that a log may carry (passed over).
+OTHER_ALMEMORY_KEYS = frozenset(["DCM/Time"])
 _SHORT = re.compile(r"^(?P<joint>[A-Za-z]+)_(?P<quantity>[a-z]+)$")
 _ALMEMORY = re.compile(r"^Device/SubDeviceList/(?P<device>[A-Za-z]+)/(?P<rest>[A-Za-z0-9]+(?:/[A-Za-z0-9]+)*)$")
 
@@ -150,6 +152,8 @@ class SensorLog:
 def classify_column(header: str) -> tuple[str, str | None]:
     """('channel', short name) for a used column, ('extra', None) for a passed-over known key;
     ('unknown', None) otherwise."""
+    if header in OTHER_ALMEMORY_KEYS:
+        return "extra", None
     m = _ALMEMORY.match(header)
     if m:
         device, rest = m["device"], m["rest"]

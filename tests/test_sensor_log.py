@@ -55,12 +55,12 @@ def test_other_almemory_keys_are_passed_over(tmp_path):
     log, base = _two_leg_log()
     text = _csv(log, extra={"Device/SubDeviceList/InertialSensor/AccX/Sensor/Value": "0.1",
                             "Device/SubDeviceList/LHipRoll/Position/Sensor/Value": "0.05",
-                            "Device/SubDeviceList/LKneePitch/Temperature/Sensor/Value": "40"})
+                            "Device/SubDeviceList/LKneePitch/Temperature/Sensor/Value": "40", "DCM/Time": "7"})
     p = tmp_path / "log.csv"
     p.write_text(text)
     back = read_sensor_log(p)
     np.testing.assert_allclose(back.position(), base, atol=1e-12)
-    assert len(back.extra) == 3
+    assert len(back.extra) == 4
 
 
 def test_planar_route_of_a_log_of_a_route_is_the_route(model):
