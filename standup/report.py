@@ -43,7 +43,7 @@ def _per_joint(evals, series, ylabel, title, extra=None):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(ylabel)
     axes[0].legend(fontsize=8)
-    fig.suptitle(title)
+    fig.suptitle(title, y=1.03)
     return fig
 
 
