@@ -62,6 +62,8 @@ def write_comparison(out_dir: Path, model, config: dict, routine, baseline, head
                "saving_definition": "100 * (baseline - routine) / |baseline|: positive = the routine needs less",
                "urdf": str(model.urdf_path), **(extra or {})}
     report.write_figures(out_dir, [ev_a, ev_b])
+    atomic_write_text(out_dir / "timeseries_routine.csv", report.timeseries_csv_text(ev_a))
+    atomic_write_text(out_dir / "timeseries_baseline.csv", report.timeseries_csv_text(ev_b))
     atomic_write_text(out_dir / "config.toml", config_to_toml(config))
     atomic_write_json(out_dir / "metrics.json", metrics)
     atomic_write_text(out_dir / "report.md", report.comparison_markdown(ev_a.metrics, ev_b.metrics, saving, la, lb, header))

@@ -92,6 +92,15 @@ def write_figures(out_dir: str | Path, evals, extra_current=None) -> list[Path]:
     return paths
 
 
+def timeseries_csv_text(ev) -> str:
+    """Per-sample CSV of an Evaluation: t, q, v, a, tau, power, current per joint, CoM x/z, ZMP x (SI)."""
+    cols = ["t"] + [f"{name}_{j}" for name in ("q", "v", "a", "tau", "power", "current") for j in JOINTS]
+    cols += ["com_x", "com_z", "zmp_x"]
+    m = ev.motion
+    data = np.column_stack([m.t, m.q, m.v, m.a, ev.tau, ev.power, ev.current, ev.com, ev.zmp])
+    return ",".join(cols) + "\n" + "\n".join(",".join(f"{x:.10g}" for x in row) for row in data) + "\n"
+
+
 def _f(x, digits=4) -> str:
     if x is None:
         return "n/a"

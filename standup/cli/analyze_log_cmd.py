@@ -49,6 +49,7 @@ def run(args) -> int:
                                     "total": {k: modelled.metrics["total"][k] for k in ("mean_current_a", "electrical_power_w")}},
                "torque_constant_fit": fit, "urdf": str(model.urdf_path)}
     report.write_figures(out, [measured], extra_current=[("DC motor model", modelled.motion.t, modelled.current)])
+    atomic_write_text(out / "timeseries.csv", report.timeseries_csv_text(measured))
     atomic_write_text(out / "config.toml", config_to_toml(config))
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_text(out / "report.md", report.single_markdown(m, str(args.log), modelled.metrics, fit))
