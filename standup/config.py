@@ -14,6 +14,16 @@ from standup.exceptions import InputError
 SIGNED_KEYS: set[str] = set()
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
+CHOICES["evaluation.power_std_of"] = ("abs", "signed")  # energy: Eq. 7 of |power| or signed power
+
+# learning: the simulator, Eq. 5 reward and Q(lambda) (standup/sim.py, standup/learning.py)
+SIGNED_KEYS |= {"reward.fail", "reward.timeout", "learning.initial_q"}
+CHOICES.update({
+    "sim.torso_pitch": ("blend", "upright"),
+    "sim.fall_criterion": ("zmp", "hip"),
+    "sim.command_hold": ("ramp", "step"),
+    "learning.trace_kind": ("replacing", "accumulating"),
+})
 CHOICES["viz.compare_layout"] = ("ghost", "side")  # viz: how --compare draws the second routine
 
 

@@ -26,7 +26,7 @@ from standup.model import SagittalModel
 from standup.route import Route, write_route_csv
 from standup.routines import stock_routine
 from viz.shapes import read_shapes
-from viz.timeline import frame_times, make_track, smooth_derivatives
+from viz.timeline import frame_times, make_track
 
 CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
 STANDUP = [sys.executable, "-m", "standup"]
@@ -38,8 +38,8 @@ def model():
 
 
 @pytest.fixture(scope="module")
-def cfg():
-    return load_config()["viz"]
+def config():
+    return load_config()
 
 
 def _rpy_matrix(r, p, y):
@@ -109,23 +109,11 @@ def test_shapes_are_the_urdf_visual_primitives_with_their_origins_and_colours(mo
         np.testing.assert_allclose(shape.rgba, rgba, atol=1e-6)
 
 
-def test_smooth_derivatives_are_exact_for_a_cubic_motion():
-    t = np.arange(0, 2.0 + 1e-9, 0.01)
-    coef = np.array([[0.3, -0.2, 0.1], [1.0, 0.5, -0.4], [-0.7, 0.2, 0.3], [0.25, -0.1, 0.05]])  # c0..c3 per joint
-    q = sum(coef[k] * t[:, None] ** k for k in range(4))
-    v_true = sum(k * coef[k] * t[:, None] ** (k - 1) for k in range(1, 4))
-    a_true = sum(k * (k - 1) * coef[k] * t[:, None] ** (k - 2) for k in range(2, 4))
-    tg, qg, v, a = smooth_derivatives(Route(t, q), window_s=0.05, polyorder=3)
-    np.testing.assert_allclose(tg, t, atol=1e-12)
-    np.testing.assert_allclose(v, v_true, atol=1e-8)
-    np.testing.assert_allclose(a, a_true, atol=1e-6)
-
-
 @pytest.mark.parametrize("duration_s", [4.0, 1.0])
-def test_track_zmp_and_com_match_the_model_with_exact_minimum_jerk_derivatives(model, cfg, duration_s):
+def test_track_zmp_and_com_match_the_model_with_exact_minimum_jerk_derivatives(model, config, duration_s):
     route = stock_routine(model, duration_s=duration_s)
-    times = frame_times(route.duration_s, cfg["frame_rate_hz"])
-    track = make_track("stock", route, model, times, cfg)
+    times = frame_times(route.duration_s, config["viz"]["frame_rate_hz"])
+    track = make_track("stock", route, model, times, config)
     start, goal = model.posture("crouch"), model.posture("stand")
     T = route.duration_s
     errors, dynamic = [], []
@@ -139,16 +127,18 @@ def test_track_zmp_and_com_match_the_model_with_exact_minimum_jerk_derivatives(m
         exact = model.zmp(q, v, a)
         errors.append(abs(track.zmp[k] - exact))
         dynamic.append(abs(exact - model.zmp(q)))  # what the velocities and accelerations move it by
-    assert max(errors) < 0.05 * max(dynamic)
-    assert max(errors) < 1e-4  # m
+    # [evaluation]'s smoothing window (0.25 s) rounds off a 1 s motion a little; a ZMP without the
+    # velocities and accelerations (or with a wrong sign) would be off by the whole dynamic part
+    assert max(errors) < 0.1 * max(dynamic)
+    assert max(errors) < 5e-4  # m
 
 
-def test_compared_routines_share_one_time_base_and_the_shorter_holds_its_end(model, cfg):
+def test_compared_routines_share_one_time_base_and_the_shorter_holds_its_end(model, config):
     stock = stock_routine(model)
     short = Route(stock.t[:201] * 0.5, stock.q[::2][:201])  # the same motion in 1 s... then held
-    times = frame_times(max(stock.duration_s, short.duration_s), cfg["frame_rate_hz"])
-    a = make_track("a", stock, model, times, cfg)
-    b = make_track("b", short, model, times, cfg)
+    times = frame_times(max(stock.duration_s, short.duration_s), config["viz"]["frame_rate_hz"])
+    a = make_track("a", stock, model, times, config)
+    b = make_track("b", short, model, times, config)
     np.testing.assert_array_equal(a.t, b.t)
     assert a.t[-1] == pytest.approx(stock.duration_s)
     after = b.t > short.duration_s + 1e-9

@@ -43,12 +43,14 @@ def check_viz_config(cfg: dict, source="config [viz]") -> None:
         raise InputError(source, f"'viz.compare_layout' must be one of {', '.join(LAYOUTS)}")
 
 
-def build_preview(vis, model, routes: list[tuple[str, Route]], cfg: dict, layout: str = "ghost") -> Preview:
+def build_preview(vis, model, routes: list[tuple[str, Route]], config: dict, layout: str = "ghost") -> Preview:
     """Draw ``routes`` (one, or two to compare) with ``model``'s shapes into ``vis`` and set the
     animation playing. All routines share one time base: frames at ``cfg['frame_rate_hz']`` up to
-    the longest routine, the shorter one holding its last posture. With two routines, ``layout``
+    the longest routine, the shorter one holding its last posture. ``config`` is the whole
+    configuration (``[viz]`` for the drawing, ``[evaluation]`` for the ZMP's derivatives). With two routines, ``layout``
     'ghost' overlays the second, translucent, on the first; 'side' puts it beside the first
     along x (the camera looks along y, so a y offset would hide one robot behind the other)."""
+    cfg = config["viz"]
     check_viz_config(cfg)
     if layout not in LAYOUTS:
         raise InputError("--layout", f"must be one of {', '.join(LAYOUTS)}")
@@ -57,7 +59,7 @@ def build_preview(vis, model, routes: list[tuple[str, Route]], cfg: dict, layout
         raise InputError(model.urdf_path, "has no box, cylinder or sphere visuals to draw")
     rate = float(cfg["frame_rate_hz"])
     times = frame_times(max(r.duration_s for _, r in routes), rate)
-    tracks = [make_track(name, r, model, times, cfg) for name, r in routes]
+    tracks = [make_track(name, r, model, times, config) for name, r in routes]
     places = [Placement()]
     offsets = [0.0]
     if len(tracks) > 1:

@@ -62,7 +62,7 @@ def run(args) -> int:
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # a kill also stops the server
     try:
         with viz.MeshcatSession() as session:
-            preview = viz.build_preview(session.vis, model, routes, config["viz"], layout)
+            preview = viz.build_preview(session.vis, model, routes, config, layout)
             for name in preview.skipped_visuals:
                 print(f"standup preview: note: visual '{name}' is not a box, cylinder or sphere; not drawn", file=sys.stderr)
             if args.html is not None:
