@@ -25,6 +25,7 @@ from standup.config import load_config
 from standup.model import SagittalModel
 from standup.route import Route, write_route_csv
 from standup.routines import stock_routine
+from viz.scene import shape_colour
 from viz.shapes import read_shapes
 from viz.timeline import frame_times, make_track
 
@@ -107,6 +108,19 @@ def test_shapes_are_the_urdf_visual_primitives_with_their_origins_and_colours(mo
         np.testing.assert_allclose(shape.placement[:3, 3], xyz, atol=1e-9)
         np.testing.assert_allclose(shape.placement[:3, :3], rot, atol=1e-9)
         np.testing.assert_allclose(shape.rgba, rgba, atol=1e-6)
+
+
+def test_links_without_a_urdf_colour_get_the_configured_robot_colour(tmp_path, model, config):
+    text = model.urdf_path.read_text()
+    plain = re.sub(r'<material name="(\w+)"><color rgba="[^"]*"/></material>', r'<material name="\1"/>', text)
+    assert plain != text
+    urdf = tmp_path / "plain.urdf"
+    urdf.write_text(plain)
+    shutil.copy(model.urdf_path.with_suffix(".postures.toml"), tmp_path / "plain.postures.toml")
+    colours = {shape_colour(s, config["viz"])[0] for s in read_shapes(SagittalModel(urdf))[0]}
+    assert colours == {tuple(config["viz"]["robot_rgb"])}
+    own = {shape_colour(s, config["viz"])[0] for s in read_shapes(model)[0]}
+    assert tuple(config["viz"]["robot_rgb"]) not in own and len(own) > 1  # the URDF's own colours are kept
 
 
 @pytest.mark.parametrize("duration_s", [4.0, 1.0])
@@ -228,7 +242,7 @@ def _start_live(route: Path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=["ctrl-c", "sigterm", "sighup"])
 def test_live_mode_serves_the_viewer_and_stops_its_server_on_a_signal(tmp_path, model, sig):
     route = write_route_csv(tmp_path / "r.csv", stock_routine(model))
     proc, url, server = _start_live(route)

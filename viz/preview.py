@@ -16,7 +16,7 @@ from viz.shapes import read_shapes
 from viz.timeline import Track, frame_times, make_track
 
 LAYOUTS = ("ghost", "side")
-_RGB_KEYS = ("ghost_rgb", "com_rgb", "zmp_rgb", "sole_rgb", "background_top_rgb", "background_bottom_rgb", "floor_rgb")
+_RGB_KEYS = ("robot_rgb", "ghost_rgb", "com_rgb", "zmp_rgb", "sole_rgb", "background_top_rgb", "background_bottom_rgb", "floor_rgb")
 
 
 @dataclass

@@ -50,6 +50,14 @@ def shape_geometry(shape: Shape):
     return mg.Sphere(shape.size[0]), np.eye(4)
 
 
+def shape_colour(shape: Shape, cfg: dict) -> tuple[tuple, float]:
+    """(rgb, opacity) of a shape: its URDF colour, or ``robot_rgb`` when the URDF gives none
+    (Pinocchio then reports opaque black, which would also vanish against the dark background)."""
+    if tuple(shape.rgba) == (0.0, 0.0, 0.0, 1.0):
+        return tuple(cfg["robot_rgb"]), 1.0
+    return tuple(shape.rgba[:3]), float(shape.rgba[3])
+
+
 def world_corners(model, shapes, track: Track, stride: int = 1) -> np.ndarray:
     """(K, 3) corners of every shape's box over the frames of ``track`` (foot frame, m)."""
     local = {s.name: corners(s) for s in shapes}
@@ -89,8 +97,9 @@ def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: dict) -> 
     root.set_transform(translation(place.offset_x))
     for s in shapes:
         geometry, fix = shape_geometry(s)
-        rgb = place.tint if place.tint is not None else s.rgba[:3]
-        opacity = place.opacity if place.tint is not None else s.rgba[3]
+        rgb, opacity = shape_colour(s, cfg)
+        if place.tint is not None:
+            rgb, opacity = place.tint, place.opacity
         node = root["links"][f"j{s.joint}"][s.name]
         node.set_object(geometry, mg.MeshPhongMaterial(color=rgb_hex(rgb), opacity=opacity))
         node.set_transform(s.placement @ fix)

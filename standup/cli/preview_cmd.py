@@ -59,7 +59,9 @@ def run(args) -> int:
 
     import viz  # lazily: standup never imports viz at module level
 
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)  # a kill also stops the server
+    # a kill or a closed terminal stops the server too (Ctrl-C raises KeyboardInterrupt already)
+    stops = (signal.SIGTERM, signal.SIGHUP)
+    previous = {sig: signal.signal(sig, _raise_interrupt) for sig in stops}
     try:
         with viz.MeshcatSession() as session:
             preview = viz.build_preview(session.vis, model, routes, config, layout)
@@ -79,4 +81,5 @@ def run(args) -> int:
                 print("standup preview: stopped the meshcat server", file=sys.stderr)
                 return 0
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
