@@ -161,6 +161,37 @@ def test_compared_routines_share_one_time_base_and_the_shorter_holds_its_end(mod
     np.testing.assert_allclose(b.zmp[after], model.zmp(short.q[-1]), atol=1e-12)
 
 
+def _swept_x(model, track) -> tuple[float, float]:
+    """x range (m) of every visual's bounding box over a track's frames, with Pinocchio's own
+    geometry placements (pin.updateGeometryPlacements) and the sole's edges."""
+    import pinocchio as pin
+
+    geom = pin.buildGeomFromUrdf(model.model, str(model.urdf_path), pin.GeometryType.VISUAL)
+    gdata = geom.createData()
+    lo, hi = model.heel_x, model.toe_x
+    for q in track.q:
+        pin.updateGeometryPlacements(model.model, model.data, geom, gdata, q)
+        for obj, pose in zip(geom.geometryObjects, gdata.oMg):
+            g = obj.geometry
+            half = np.asarray(g.halfSide) if hasattr(g, "halfSide") else np.array([g.radius, g.radius, g.halfLength])
+            extent = np.abs(pose.rotation) @ half  # half-width of the rotated box along each axis
+            lo, hi = min(lo, pose.translation[0] - extent[0]), max(hi, pose.translation[0] + extent[0])
+    return lo, hi
+
+
+def test_side_layout_puts_the_second_robot_the_configured_gap_after_the_first(model, config):
+    from viz.scene import side_by_side_offsets
+
+    times = frame_times(4.0, config["viz"]["frame_rate_hz"])
+    tracks = [make_track("a", stock_routine(model), model, times, config),
+              make_track("b", Route([0.0, 4.0], [model.posture("crouch")] * 2), model, times, config)]
+    shapes, _ = read_shapes(model)
+    offsets = side_by_side_offsets(model, shapes, tracks, config["viz"]["side_gap_m"])
+    (lo_a, hi_a), (lo_b, hi_b) = _swept_x(model, tracks[0]), _swept_x(model, tracks[1])
+    assert offsets[0] == 0.0
+    assert (lo_b + offsets[1]) - hi_a == pytest.approx(config["viz"]["side_gap_m"], abs=1e-9)
+
+
 # ------------------------------------------------------------------ bad input
 def _write(path: Path, text: str) -> Path:
     path.write_text(text)
@@ -418,3 +449,22 @@ def test_chromium_shows_the_robot_from_the_side_playing_the_routine(tmp_path, mo
         ys_sole, xs_sole = np.nonzero(m["sole"])
         height_px = ys_sole.min() - np.nonzero(m["robot"])[0].min()
         assert height_px / (xs_sole.max() - xs_sole.min()) == pytest.approx(_top_z(model, q) / sole_len, rel=0.06)
+
+
+@pytest.mark.slow
+def test_chromium_shows_the_compared_routine_in_orange_to_the_right_in_the_side_layout(tmp_path, model):
+    if CHROMIUM is None:
+        if os.environ.get("CI"):
+            pytest.fail("chromium is required under CI (Debian package 'chromium')")
+        pytest.skip("chromium not installed (Debian package 'chromium'); the browser test needs it")
+    route = write_route_csv(tmp_path / "stock.csv", stock_routine(model))
+    page = tmp_path / "side.html"
+    assert main(["preview", str(route), "--compare", "stock", "--layout", "side", "--html", str(page)]) == 0
+    img, _ = _screenshot(page, tmp_path / "side.png")
+    m = _masks(img)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    orange = (r > 180) & (g > 70) & (g < 170) & (b < 80)  # [viz] ghost_rgb, lit
+    assert m["robot"].sum() > 0.01 * m["robot"].size and orange.sum() > 0.01 * orange.size
+    white_x, orange_x = np.nonzero(m["robot"])[1], np.nonzero(orange)[1]
+    assert white_x.max() < np.percentile(orange_x, 5)  # two robots, apart, the compared one on the right
+    assert abs(np.median(orange_x) + np.median(white_x) - img.shape[1]) < 0.15 * img.shape[1]  # centred as a pair
