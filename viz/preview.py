@@ -71,7 +71,7 @@ def build_preview(vis, model, routes: list[tuple[str, Route]], config: dict, lay
             offsets = [0.0] * len(tracks)
             ghost = Placement(tint=tuple(cfg["ghost_rgb"]), opacity=cfg["ghost_opacity"])
             places = [Placement()] + [ghost] * (len(tracks) - 1)
-    y_mark = marker_y(shapes, model, tracks, cfg["marker_radius_m"])
+    y_mark = marker_y(shapes, model, tracks, cfg["marker_gap_m"])
     vis.delete()
     set_backdrop(vis, cfg)
     for track, place in zip(tracks, places):

@@ -13,8 +13,6 @@ from viz.timeline import Track
 
 #: Three.js cylinders run along their local y axis, URDF cylinders along z: turn y onto z.
 _Y_TO_Z = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float)
-#: Height of the ZMP cone, in marker radii (a shape, not a length: it scales with the marker).
-ZMP_CONE_HEIGHT = 2.5
 
 
 @dataclass(frozen=True)
@@ -83,11 +81,11 @@ def side_by_side_offsets(model, shapes, tracks, gap_m: float) -> list[float]:
     return offsets
 
 
-def marker_y(shapes, model, tracks, radius_m: float) -> float:
+def marker_y(shapes, model, tracks, gap_m: float) -> float:
     """y (m) of the markers: just in front of the robot's nearest face to the camera (which looks
     along +y), so that the CoM, inside the trunk, is not hidden by it."""
     y_min = min(world_corners(model, shapes, t, stride=max(1, len(t.t) // 10))[:, 1].min() for t in tracks)
-    return float(y_min - 2.0 * radius_m)
+    return float(y_min - gap_m)
 
 
 def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: dict) -> None:
@@ -103,7 +101,7 @@ def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: dict) -> 
         node = root["links"][f"j{s.joint}"][s.name]
         node.set_object(geometry, mg.MeshPhongMaterial(color=rgb_hex(rgb), opacity=opacity))
         node.set_transform(s.placement @ fix)
-    _, y_lo, y_hi = _foot_y_extent(shapes)
+    y_lo, y_hi = _foot_y_extent(shapes)
     thick = cfg["sole_thickness_m"]
     sole = root["sole"]
     sole.set_object(mg.Box([model.toe_x - model.heel_x, y_hi - y_lo, thick]),
@@ -112,22 +110,23 @@ def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: dict) -> 
     r = cfg["marker_radius_m"]
     com_mat = mg.MeshLambertMaterial(color=rgb_hex(cfg["com_rgb"]), opacity=place.opacity)
     root["com"].set_object(mg.Sphere(r), com_mat)
-    root["com_ground"].set_object(mg.Sphere(0.6 * r), com_mat)
+    root["com_ground"].set_object(mg.Sphere(cfg["com_ground_radius_m"]), com_mat)
     # a unit-length rod, scaled to the CoM height frame by frame
     root["com_line"].set_object(mg.Cylinder(1.0, cfg["line_radius_m"]), com_mat)
     # the ZMP: a cone standing on the sole plane, tip up, drawn just in front of the CoM markers
-    root["zmp"]["cone"].set_object(mg.Cylinder(ZMP_CONE_HEIGHT * r, radiusTop=0.0, radiusBottom=r),
+    h = cfg["zmp_cone_height_m"]
+    root["zmp"]["cone"].set_object(mg.Cylinder(h, radiusTop=0.0, radiusBottom=r),
                                    mg.MeshLambertMaterial(color=rgb_hex(cfg["zmp_rgb"]), opacity=place.opacity))
-    root["zmp"]["cone"].set_transform(translation(0.0, -ZMP_CONE_HEIGHT * r, 0.5 * ZMP_CONE_HEIGHT * r) @ _Y_TO_Z)
+    root["zmp"]["cone"].set_transform(translation(0.0, -h, 0.5 * h) @ _Y_TO_Z)
     # No static transform on animated nodes: meshcat replays the animation before the scene's
     # transforms (root first), and three.js only rewrites a value when its track changes, so a
     # static transform would override a constant track (e.g. the rod's rotation) for good.
 
 
-def _foot_y_extent(shapes):
-    """(x, y_min, y_max) extent of the foot's shapes (joint 0), m."""
+def _foot_y_extent(shapes) -> tuple[float, float]:
+    """(y_min, y_max) in m of the foot's shapes (joint 0): the width of the sole plate."""
     pts = np.vstack([corners(s) for s in shapes if s.joint == 0] or [np.zeros((1, 3))])
-    return None, float(pts[:, 1].min()), float(pts[:, 1].max())
+    return float(pts[:, 1].min()), float(pts[:, 1].max())
 
 
 def animate(vis, tracks_by_name: dict[str, Track], model, shapes, rate_hz: float, y_mark: float) -> Animation:
