@@ -468,3 +468,10 @@ def test_chromium_shows_the_compared_routine_in_orange_to_the_right_in_the_side_
     white_x, orange_x = np.nonzero(m["robot"])[1], np.nonzero(orange)[1]
     assert white_x.max() < np.percentile(orange_x, 5)  # two robots, apart, the compared one on the right
     assert abs(np.median(orange_x) + np.median(white_x) - img.shape[1]) < 0.15 * img.shape[1]  # centred as a pair
+
+
+def test_the_standup_command_line_does_not_import_viz_or_meshcat_until_preview_runs():
+    code = ("import sys; from standup.cli import build_parser; build_parser(); "
+            "print(any(m == 'viz' or m.startswith(('viz.', 'meshcat')) for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
