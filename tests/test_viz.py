@@ -470,6 +470,7 @@ def test_chromium_shows_the_compared_routine_in_orange_to_the_right_in_the_side_
     assert abs(np.median(orange_x) + np.median(white_x) - img.shape[1]) < 0.15 * img.shape[1]  # centred as a pair
 
 
+@pytest.mark.slow  # a fresh interpreter imports every command module (numba, pinocchio)
 def test_the_standup_command_line_does_not_import_viz_or_meshcat_until_preview_runs():
     code = ("import sys; from standup.cli import build_parser; build_parser(); "
             "print(any(m == 'viz' or m.startswith(('viz.', 'meshcat')) for m in sys.modules))")
