@@ -13,6 +13,10 @@ COMMANDS = [
     "model_cmd",
     "reduce_cmd",
     "learn_cmd",
+    "evaluate_cmd",
+    "analyze_log_cmd",
+    "reproduce_cmd",
+    "preview_cmd",
 ]
 
 
