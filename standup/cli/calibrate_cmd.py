@@ -1,0 +1,52 @@
+"""``standup calibrate``: the paper's calibration sweep (grid x runs), resumable, local or on Ray."""
+
+from __future__ import annotations
+
+import signal
+import sys
+
+from standup.backends import BACKENDS
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("calibrate", help="sweep learning rate, trace decay and epsilon half-life (the paper's 5x5x5 x 5 runs)")
+    p.add_argument("--config", help="a TOML file overlaying the defaults")
+    p.add_argument("--grid", help="a TOML grid file: lists of learning_rate, trace_decay, epsilon_half_life_episodes "
+                                  "(default: [calibration.grid] of the configuration)")
+    p.add_argument("--runs", type=int, help="learning runs per parameter set (default: [calibration] runs = 5)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: all local cores)")
+    p.add_argument("--backend", choices=BACKENDS, default="local", help="where runs execute (default: local)")
+    p.add_argument("--address", help="Ray cluster address for --backend ray (default: auto, the running cluster)")
+    p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
+    p.add_argument("--out", required=True, help="output directory; started again with the same arguments it resumes")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def stop_on_sigterm() -> None:
+    """Turn SIGTERM into KeyboardInterrupt, so workers are stopped and finished runs stay stored."""
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, handler)
+
+
+def run(args) -> int:
+    from standup.calibration import run_calibration
+    from standup.config import load_config
+    from standup.grid import PARAMETERS, load_grid
+    from standup.model import SagittalModel
+
+    stop_on_sigterm()
+    config = load_config(args.config)
+    grid = load_grid(args.grid, config)
+    model = SagittalModel(args.urdf)
+    result = run_calibration(model, config, grid, runs=args.runs, out_dir=args.out, workers=args.workers,
+                             backend=args.backend, address=args.address, progress=not args.quiet)
+    total = len(result.records)
+    print(f"{total} runs ({len(grid)} sets x {result.runs_per_set}): {result.ran} run now, "
+          f"{result.reused} already done, {result.wall_s:.1f} s on {result.backend} ({result.workers} workers)",
+          file=sys.stderr)
+    print("best set: " + ", ".join(f"{p} = {result.best_params[p]:g}" for p in PARAMETERS)
+          + f"; score (mean reward) {result.best_score:.4f}")
+    print(f"wrote {result.csv_path} and {result.best_params_path}")
+    return 0

@@ -1,0 +1,68 @@
+"""Backends give the same results: 1 local worker, 2 worker processes, and a real local Ray cluster."""
+
+from __future__ import annotations
+
+import pytest
+
+import protocol_toy
+from protocol_toy import toy_task
+from ray_cluster import LocalRayCluster
+from standup.backends import InProcessBackend, ProcessPoolBackend, make_backend
+from standup.calibration import CALIBRATION_CSV, run_calibration
+from standup.exceptions import InputError
+from standup.grid import grid_from_mapping
+
+CONFIG = {"calibration": {"runs": 3, "best_runs": 4, "seed": 0}, "learning": {}}
+GRID = grid_from_mapping({"learning_rate": [0.1, 0.3], "trace_decay": [0.5, 0.9],
+                          "epsilon_half_life_episodes": [20.0, 80.0]}, "test", {})
+
+
+@pytest.fixture(scope="module")
+def ray_cluster():
+    ray = pytest.importorskip("ray")
+    cluster = LocalRayCluster(num_cpus=2).start()
+    try:
+        yield cluster
+    finally:
+        if ray.is_initialized():
+            ray.shutdown()
+        cluster.stop()
+
+
+def rewards_table(out):
+    """Everything of calibration.csv except the wall-time column."""
+    return [line.rsplit(",", 1)[0] for line in (out / CALIBRATION_CSV).read_text().splitlines()]
+
+
+def test_one_worker_runs_in_process_and_more_use_processes():
+    assert isinstance(make_backend("local", 1), InProcessBackend)
+    assert isinstance(make_backend("local", 2), ProcessPoolBackend)
+
+
+@pytest.mark.parametrize("kwargs, named", [({"workers": 0}, "--workers"), ({"address": "x:1"}, "--address")])
+def test_impossible_backend_options_are_input_errors(kwargs, named):
+    with pytest.raises(InputError, match=named):
+        make_backend("local", **kwargs)
+
+
+@pytest.mark.slow
+def test_toy_sweep_identical_with_one_worker_two_workers_and_ray(tmp_path, ray_cluster):
+    import ray.cloudpickle
+
+    ray.cloudpickle.register_pickle_by_value(protocol_toy)
+    outs = {}
+    for name, kwargs in {"w1": {"workers": 1}, "w2": {"workers": 2},
+                         "ray": {"backend": "ray", "address": ray_cluster.address}}.items():
+        outs[name] = tmp_path / name
+        result = run_calibration(None, CONFIG, GRID, out_dir=outs[name], progress=False, task=toy_task,
+                                 payload={}, **kwargs)
+        assert result.ran == len(GRID) * 3
+    assert result.backend == "ray" and result.workers == 2
+    assert rewards_table(outs["w1"]) == rewards_table(outs["w2"]) == rewards_table(outs["ray"])
+    assert len(rewards_table(outs["w1"])) == 1 + 8 * 3
+
+
+@pytest.mark.slow
+def test_ray_backend_with_a_wrong_address_is_input_error(ray_cluster):
+    with pytest.raises(InputError, match="--address 127.0.0.1:1"):
+        make_backend("ray", address="127.0.0.1:1")

@@ -1,0 +1,156 @@
+"""The sweep machinery: stable seeds, one atomic JSON per run, resume, refusal to mix, kill-and-resume."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from protocol_toy import toy_reward, toy_task
+from standup.calibration import CALIBRATION_CSV, run_calibration
+from standup.exceptions import InputError
+from standup.grid import PARAMETERS, grid_from_mapping
+from standup.sweep import Job, RunStore, derive_seed
+
+TESTS = Path(__file__).parent
+CONFIG = {"calibration": {"runs": 2, "best_runs": 4, "seed": 7}, "learning": {}}
+GRID = {"learning_rate": [0.1, 0.2, 0.4], "trace_decay": [0.5, 0.8], "epsilon_half_life_episodes": [50.0, 100.0]}
+
+
+def grid():
+    return grid_from_mapping(GRID, "test", {})
+
+
+def hand_seed(stage, root, params, run):
+    """The documented seed formula, written out independently of the code."""
+    text = '["%s",%d,[%s],%d]' % (stage, root, ",".join(repr(float(params[p])) for p in PARAMETERS), run)
+    return int(hashlib.sha256(text.encode()).hexdigest()[:8], 16)
+
+
+def test_seed_is_the_documented_hash_of_stage_root_parameters_and_run():
+    params = {"learning_rate": 0.1, "trace_decay": 0.9, "epsilon_half_life_episodes": 200.0}
+    assert derive_seed("calibration", 0, params, 3, PARAMETERS) == hand_seed("calibration", 0, params, 3)
+    assert derive_seed("best", 5, params, 49, PARAMETERS) == hand_seed("best", 5, params, 49)
+
+
+def test_seeds_differ_between_runs_sets_and_stages():
+    a = {"learning_rate": 0.1, "trace_decay": 0.9, "epsilon_half_life_episodes": 200.0}
+    b = {**a, "trace_decay": 0.95}
+    seeds = {derive_seed(st, 0, p, r, PARAMETERS) for st in ("calibration", "best") for p in (a, b) for r in range(5)}
+    assert len(seeds) == 20
+
+
+def test_sweep_stores_every_run_with_the_toy_answer_and_ranks_by_mean(tmp_path):
+    result = run_calibration(None, CONFIG, grid(), out_dir=tmp_path, workers=1, progress=False,
+                             task=toy_task, payload={})
+    sets = grid().sets()
+    assert len(result.records) == len(sets) * 2 == len(list((tmp_path / "runs").glob("*.json")))
+    means = []
+    for s, params in enumerate(sets):
+        rewards = [toy_reward(params, hand_seed("calibration", 7, params, r))[0] for r in range(2)]
+        assert [r["reward"] for r in result.records[2 * s:2 * s + 2]] == rewards
+        means.append(sum(rewards) / 2)
+    best = max(range(len(sets)), key=lambda s: means[s])
+    assert result.best_params == sets[best]
+    doc = json.loads((tmp_path / "best_params.json").read_text())
+    assert doc["params"] == sets[best] and doc["score"] == pytest.approx(means[best])
+    assert [row["set"] for row in doc["ranking"]] == sorted(range(len(sets)), key=lambda s: -means[s])
+    lines = (tmp_path / CALIBRATION_CSV).read_text().splitlines()
+    assert lines[0] == "learning_rate,trace_decay,epsilon_half_life_episodes,run,seed,reward,outcome,steps,wall_s"
+    assert len(lines) == 1 + len(sets) * 2
+
+
+def test_rerun_with_same_arguments_runs_only_missing_runs(tmp_path):
+    log = tmp_path / "log.txt"
+    out = tmp_path / "out"
+    first = run_calibration(None, CONFIG, grid(), out_dir=out, workers=1, progress=False, task=toy_task, payload={})
+    csv_first = (out / CALIBRATION_CSV).read_text()
+    removed = ["set003-run01", "set010-run00"]
+    for key in removed:
+        (out / "runs" / f"{key}.json").unlink()
+    second = run_calibration(None, CONFIG, grid(), out_dir=out, workers=1, progress=False, task=toy_task,
+                             payload={"log": str(log)})
+    assert sorted(line.split()[0] for line in log.read_text().splitlines()) == removed
+    assert (second.ran, second.reused) == (2, len(first.records) - 2)
+    assert (out / CALIBRATION_CSV).read_text() == csv_first
+
+
+def test_store_refuses_runs_made_with_other_arguments(tmp_path):
+    run_calibration(None, CONFIG, grid(), out_dir=tmp_path, workers=1, progress=False, task=toy_task, payload={})
+    with pytest.raises(InputError, match="different arguments.*runs"):
+        run_calibration(None, CONFIG, grid(), runs=3, out_dir=tmp_path, workers=1, progress=False,
+                        task=toy_task, payload={})
+    other_seed = {**CONFIG, "calibration": {**CONFIG["calibration"], "seed": 8}}
+    with pytest.raises(InputError, match="different arguments"):
+        run_calibration(None, other_seed, grid(), out_dir=tmp_path, workers=1, progress=False,
+                        task=toy_task, payload={})
+
+
+def test_store_refuses_a_non_empty_folder_that_is_no_sweep(tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    with pytest.raises(InputError, match="not empty"):
+        RunStore(tmp_path, {"stage": "x"}).open()
+
+
+def test_store_refuses_a_run_file_from_another_sweep(tmp_path):
+    a = RunStore(tmp_path / "a", {"stage": "a"}).open()
+    b = RunStore(tmp_path / "b", {"stage": "b"}).open()
+    a.save("k", {"reward": 1.0})
+    os.replace(a.path("k"), b.path("k"))
+    with pytest.raises(InputError, match="different sweep"):
+        b.load("k")
+
+
+SCRIPT = textwrap.dedent("""
+    import sys
+    sys.path.insert(0, {tests!r})
+    from protocol_toy import toy_task
+    from standup.calibration import run_calibration
+    from standup.grid import grid_from_mapping
+    grid = grid_from_mapping({grid!r}, "test", {{}})
+    run_calibration(None, {config!r}, grid, out_dir={out!r}, workers=2, progress=False, task=toy_task,
+                    payload={{"log": {log!r}, "sleep_s": 0.15}})
+""")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_sweep_killed_by_a_signal_resumes_without_redoing_finished_runs(tmp_path, sig):
+    out, log = tmp_path / "out", tmp_path / "log1.txt"
+    script = SCRIPT.format(tests=str(TESTS), grid=GRID, config=CONFIG, out=str(out), log=str(log))
+    proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    runs = out / "runs"
+    deadline = time.monotonic() + 120
+    while len(list(runs.glob("*.json"))) < 5:
+        assert proc.poll() is None, "the sweep ended before it could be killed"
+        assert time.monotonic() < deadline
+        time.sleep(0.02)
+    os.killpg(proc.pid, sig)
+    proc.wait(timeout=30)
+    time.sleep(0.3)  # let orphaned workers (SIGKILL of the parent only) notice and exit
+    finished = {p.stem: p.read_bytes() for p in runs.glob("*.json")}
+    total = len(grid().sets()) * 2
+    assert 5 <= len(finished) < total
+    assert not (out / CALIBRATION_CSV).exists()
+
+    log2 = tmp_path / "log2.txt"
+    resumed = run_calibration(None, CONFIG, grid(), out_dir=out, workers=2, progress=False, task=toy_task,
+                              payload={"log": str(log2)})
+    rerun = [line.split()[0] for line in log2.read_text().splitlines()]
+    assert sorted(rerun) == sorted(set(f"set{s:03d}-run{r:02d}" for s in range(total // 2) for r in range(2)) - set(finished))
+    assert (resumed.ran, resumed.reused) == (total - len(finished), len(finished))
+    for key, data in finished.items():
+        assert (runs / f"{key}.json").read_bytes() == data
+
+    fresh = tmp_path / "fresh"
+    run_calibration(None, CONFIG, grid(), out_dir=fresh, workers=1, progress=False, task=toy_task, payload={})
+    assert (out / CALIBRATION_CSV).read_text() == (fresh / CALIBRATION_CSV).read_text()
+    assert (out / "best_params.json").read_text() == (fresh / "best_params.json").read_text()
