@@ -92,9 +92,9 @@ def link_motion(p, q, v, a, work):
     phi = 0.0
     w = 0.0
     al = 0.0
+    c = 1.0  # cos and sin of the current link's pitch (the foot: 0)
+    s = 0.0
     for i in range(3):
-        c = np.cos(phi)
-        s = np.sin(phi)
         tx = p[JOINT_X + i]
         tz = p[JOINT_Z + i]
         rx = tx * c + tz * s
