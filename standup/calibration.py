@@ -10,7 +10,6 @@ import os
 import shutil
 import statistics
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -107,11 +106,9 @@ def learning_task(payload: dict, job: Job) -> dict:
 
     model = _worker_model(payload)
     config = config_with_params(payload["config"], job.params)
-    start = time.perf_counter()
     result = learn(model, config, job.seed)
-    wall_s = time.perf_counter() - start
     summary = {"reward": float(result.greedy_reward), "outcome": str(result.greedy_outcome),
-               "steps": int(result.steps_total), "wall_s": wall_s}
+               "steps": int(result.steps_total), "wall_s": float(result.wall_s)}
     if payload["with_outputs"]:
         summary["result"] = result
     return summary
@@ -304,10 +301,11 @@ def pick_winner(records: list[dict]) -> dict:
 
 
 def write_learning_outputs(result, out_dir: Path, model, config: dict) -> None:
-    """Write one run's outputs the way ``standup learn`` does."""
-    from standup.learning import write_outputs
+    """Write one run's outputs the way ``standup learn`` does (route.csv, route_4s.csv, learning.csv,
+    summary.json, q_table.npz, config.toml, reward_curve.png)."""
+    from standup.run_files import write_run
 
-    write_outputs(result, out_dir, model=model, config=config)
+    write_run(out_dir, result, model, force=True, plot=True)
 
 
 def run_best(model, config: dict, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
