@@ -26,10 +26,12 @@ def run(args) -> int:
     from standup.cli.calibrate_cmd import stop_on_sigterm
     from standup.config import load_config
     from standup.model import SagittalModel
+    from standup.sim import check_sim_config
 
     stop_on_sigterm()
     doc = load_best_params(args.params)
     config = load_config(args.config)
+    check_sim_config(config, args.config or "defaults")
     model = SagittalModel(args.urdf)
     result = run_best(model, config, doc["params"], runs=args.runs, out_dir=args.out, workers=args.workers,
                       backend=args.backend, address=args.address, progress=not args.quiet,

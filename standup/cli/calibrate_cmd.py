@@ -35,9 +35,11 @@ def run(args) -> int:
     from standup.config import load_config
     from standup.grid import PARAMETERS, load_grid
     from standup.model import SagittalModel
+    from standup.sim import check_sim_config
 
     stop_on_sigterm()
     config = load_config(args.config)
+    check_sim_config(config, args.config or "defaults")
     grid = load_grid(args.grid, config)
     model = SagittalModel(args.urdf)
     result = run_calibration(model, config, grid, runs=args.runs, out_dir=args.out, workers=args.workers,
