@@ -12,6 +12,8 @@ from standup.exceptions import CheckFailed, InputError
 COMMANDS = [
     "model_cmd",
     "learn_cmd",
+    "calibrate_cmd",
+    "best_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
     "reproduce_cmd",
