@@ -132,10 +132,12 @@ def reproduce_markdown(metrics: dict, summary: dict) -> str:
     lines += [f"| CoM x mean, learned (mm) | {com['ql']['x_mean_mm']} | {a['com']['x_mean_m'] * 1000:.1f} |",
               f"| CoM x mean, stock (mm) | {com['stock']['x_mean_mm']} | {b['com']['x_mean_m'] * 1000:.1f} |",
               f"| CoM x std, learned (mm) | {com['ql']['x_std_mm']} | {a['com']['x_std_m'] * 1000:.1f} |",
-              f"| CoM x std, stock (mm) | {com['stock']['x_std_mm']} | {b['com']['x_std_m'] * 1000:.1f} |", ""]
+              f"| CoM x std, stock (mm) | {com['stock']['x_std_mm']} | {b['com']['x_std_m'] * 1000:.1f} |",
+              f"| ZMP least margin to the sole, learned / stock (mm) | n/a | {a['zmp']['min_margin_m'] * 1000:.1f} / "
+              f"{b['zmp']['min_margin_m'] * 1000:.1f} |", ""]
     lines += ["## Side by side, per joint", "", "| joint | quantity | paper QL | paper stock | ours learned | ours stock |",
               "|---|---|---|---|---|---|"]
-    rows = [("electrical power (W)", "table1", "electrical_power_w"), ("mean |mech. power| (W)", "table2", "mean_abs_power_w"),
+    rows = [("electrical power (W)", "table1", "electrical_power_w"), ("mean abs mech. power (W)", "table2", "mean_abs_power_w"),
             ("mech. power std (W)", "table2", "power_std_w"), ("lost energy", "table2", "lost_energy")]
     for j in JOINTS:
         for name, table, key in rows:
