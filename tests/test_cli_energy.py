@@ -128,3 +128,14 @@ def test_log_without_currents_cannot_be_analyzed(tmp_path, model, capsys):
     path = write_sensor_log_csv(tmp_path / "nocur.csv", SensorLog.from_planar(model, route.t, route.q))
     assert main(["analyze-log", str(path), "--out", str(tmp_path / "o")]) == 2
     assert "no current" in capsys.readouterr().err
+
+
+def test_evaluate_with_a_missing_route_or_baseline_exits_2_naming_it(tmp_path, model, capsys):
+    assert main(["evaluate", str(tmp_path / "nope.csv"), "--out", str(tmp_path / "o")]) == 2
+    assert "nope.csv" in capsys.readouterr().err
+    route_csv = write_route_csv(tmp_path / "r.csv", stock_routine(model, 1.0, 0.01))
+    (tmp_path / "bad.csv").write_text("t,ankle,knee\n0,1,2\n")
+    assert main(["evaluate", str(route_csv), "--baseline", str(tmp_path / "bad.csv"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "bad.csv" in err and "unknown column 'ankle'" in err
+    assert not (tmp_path / "o").exists()
