@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+sys.path.insert(0, str(Path(__file__).parent))  # the tests folder is importable (toy task module)
+
 REPO = Path(__file__).resolve().parents[1]
 REFERENCE_PARAMS = REPO / "urdf" / "nao_v5_params.json"
 

@@ -13,6 +13,8 @@ COMMANDS = [
     "model_cmd",
     "reduce_cmd",
     "learn_cmd",
+    "calibrate_cmd",
+    "best_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
     "reproduce_cmd",
