@@ -233,11 +233,12 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
             else:
                 action2 = best
             q_best = q[state2, best]
+            greedy = q[state2, action2] == q_best  # the next action is greedy (or tied with it)
             delta = gamma * q_best - q[state, action]
             for i in range(count):
                 k = keys[i]
                 q[k // n_actions, k % n_actions] += alpha * delta * values[i]
-            if q[state2, action2] == q_best:  # greedy (or tied with it): traces decay
+            if greedy:  # traces decay
                 i = 0
                 while i < count:
                     values[i] *= decay

@@ -127,3 +127,79 @@ def test_default_configuration_stands_up_for_a_seed(model, config):
         if r.greedy_outcome == "stood":
             final = r.greedy_route.q[-1]
             assert np.all(np.abs(final - model.posture("stand")) <= config["reward"]["stand_tolerance_rad"])
+
+
+def reference_watkins(model, config, seed, episodes):
+    """Textbook Watkins Q(lambda) (Sutton & Barto, Fig. 7.14) with dense traces, in plain Python,
+    on the same simulator step and the same random stream: an independent implementation of the
+    learner's update rules."""
+    from standup.learning import Learner, randint, uniform
+
+    ln = config["learning"]
+    lr = Learner(model, config, seed)
+    q = np.full_like(lr.q, ln["initial_q"])
+    e = np.zeros_like(q)
+    rng = lr.rng
+    alpha, gamma, lam = ln["learning_rate"], ln["discount"], ln["trace_decay"]
+    replacing = ln["trace_kind"] == "replacing"
+
+    def greedy(row):
+        best, choice, ties = row[0], 0, 1
+        for a in range(1, 9):
+            if row[a] > best:
+                best, choice, ties = row[a], a, 1
+            elif row[a] == best:
+                ties += 1
+                if randint(rng, ties) == 0:
+                    choice = a
+        return choice
+
+    rewards = []
+    live_set = set()  # flat indices of non-zero traces (the dense array e is the definition)
+    for ep in range(episodes):
+        eps = max(ln["epsilon_min"], ln["epsilon_start"] * 0.5 ** (ep / ln["epsilon_half_life_episodes"]))
+        sim.sim_reset(lr.p, lr.s, lr.mot, lr.x, lr.work)
+        s = state_index(lr.lp, lr.x)
+        a = randint(rng, 9) if uniform(rng) < eps else greedy(q[s])
+        while True:
+            outcome = sim.sim_step(lr.p, lr.s, lr.mot, lr.x, lr.work, a)
+            if replacing:
+                e[s, :] = 0.0
+                e[s, a] = 1.0
+                live_set -= {s * 9 + b for b in range(9)}
+            else:
+                e[s, a] += 1.0
+            live_set.add(s * 9 + a)
+            live = np.array(sorted(live_set), dtype=np.int64)
+            if outcome != sim.RUNNING:
+                r = sim.eq5_reward(lr.s, outcome, sim.average_torque(lr.x))
+                q.flat[live] += alpha * (r - q[s, a]) * e.flat[live]
+                e.flat[live] = 0.0
+                live_set.clear()
+                rewards.append(r)
+                break
+            s2 = state_index(lr.lp, lr.x)
+            best = greedy(q[s2])
+            a2 = randint(rng, 9) if uniform(rng) < eps else best
+            is_greedy = q[s2, a2] == q[s2, best]
+            delta = gamma * q[s2, best] - q[s, a]
+            q.flat[live] += alpha * delta * e.flat[live]
+            if is_greedy:
+                e.flat[live] *= gamma * lam
+                dead = live[e.flat[live] < ln["trace_cutoff"]]
+                e.flat[dead] = 0.0
+                live_set -= set(dead.tolist())
+            else:
+                e.flat[live] = 0.0
+                live_set.clear()
+            s, a = s2, a2
+    return q, np.array(rewards)
+
+
+@pytest.mark.parametrize("kind", ["replacing", "accumulating"])
+def test_compiled_learner_equals_a_textbook_watkins_q_lambda(model, config, kind):
+    cfg = overlay(config, {"learning": {"epsilon_start": 0.3, "trace_kind": kind}})
+    ref_q, ref_rewards = reference_watkins(model, cfg, seed=11, episodes=20)
+    r = learn(model, cfg, seed=11, episodes=20)
+    np.testing.assert_array_equal(r.episode_rewards, ref_rewards)
+    np.testing.assert_allclose(r.q_table, ref_q, rtol=0, atol=1e-12)
