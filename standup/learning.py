@@ -203,6 +203,7 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
     decay = lp[L_GAMMA] * lp[L_LAMBDA]
     cutoff = lp[L_CUTOFF]
     replacing = lp[L_REPLACING] > 0.5
+    flat = q.reshape(q.size)  # a view: trace keys are s * n_actions + a
     total = 0
     for episode in range(first, last):
         epsilon = max(lp[L_EPS_MIN], lp[L_EPS0] * 0.5 ** (episode / lp[L_EPS_HALF]))
@@ -221,8 +222,7 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
                 reward = sim.eq5_reward(s, outcome, sim.average_torque(x))
                 delta = reward - q[state, action]
                 for i in range(count):
-                    k = keys[i]
-                    q[k // n_actions, k % n_actions] += alpha * delta * values[i]
+                    flat[keys[i]] += alpha * delta * values[i]
                 count = _trace_clear(keys, where, count)
                 rewards[episode] = reward
                 break
@@ -236,8 +236,7 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
             greedy = q[state2, action2] == q_best  # the next action is greedy (or tied with it)
             delta = gamma * q_best - q[state, action]
             for i in range(count):
-                k = keys[i]
-                q[k // n_actions, k % n_actions] += alpha * delta * values[i]
+                flat[keys[i]] += alpha * delta * values[i]
             if greedy:  # traces decay
                 i = 0
                 while i < count:
