@@ -2,7 +2,7 @@
 
 A seed "stands up" when its greedy route after learning ends in "stood" (positive Eq. 5 reward).
 
-    .venv/bin/python benchmarks/bench_learning_seeds.py [--seeds 20] [--config F] [--episodes N]
+    .venv/bin/python benchmarks/bench_learning_seeds.py [--seeds 20] [--first-seed 0] [--config F] [--episodes N]
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from standup.model import SagittalModel
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--seeds", type=int, default=20, help="how many seeds")
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first..first+seeds-1")
     parser.add_argument("--config")
     parser.add_argument("--episodes", type=int)
     parser.add_argument("--urdf")
@@ -27,7 +28,7 @@ def main() -> None:
     model, config = SagittalModel(args.urdf), load_config(args.config)
     learn(model, config, seed=0, episodes=2)  # compile / load the numba cache
     rows = []
-    for seed in range(args.seeds):
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
         cpu = time.process_time()
         r = learn(model, config, seed=seed, episodes=args.episodes)
         cpu = time.process_time() - cpu
