@@ -10,6 +10,7 @@ import os
 import shutil
 import statistics
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -106,9 +107,11 @@ def learning_task(payload: dict, job: Job) -> dict:
 
     model = _worker_model(payload)
     config = config_with_params(payload["config"], job.params)
+    cpu_start = time.process_time()
     result = learn(model, config, job.seed)
     summary = {"reward": float(result.greedy_reward), "outcome": str(result.greedy_outcome),
-               "steps": int(result.steps_total), "wall_s": float(result.wall_s)}
+               "steps": int(result.steps_total), "wall_s": float(result.wall_s),
+               "cpu_s": time.process_time() - cpu_start}
     if payload["with_outputs"]:
         summary["result"] = result
     return summary
@@ -116,9 +119,12 @@ def learning_task(payload: dict, job: Job) -> dict:
 
 def run_record(job: Job, summary: dict) -> dict:
     """The JSON record stored for one finished run."""
-    return {"key": job.key, "params": job.params, "run": job.run, "seed": job.seed,
-            "reward": float(summary["reward"]), "outcome": str(summary["outcome"]),
-            "steps": int(summary["steps"]), "wall_s": float(summary["wall_s"])}
+    record = {"key": job.key, "params": job.params, "run": job.run, "seed": job.seed,
+              "reward": float(summary["reward"]), "outcome": str(summary["outcome"]),
+              "steps": int(summary["steps"]), "wall_s": float(summary["wall_s"])}
+    if "cpu_s" in summary:
+        record["cpu_s"] = float(summary["cpu_s"])  # CPU time of the worker for this run (s)
+    return record
 
 
 # --------------------------------------------------------------------------- calibration
