@@ -216,12 +216,13 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
     description = {"stage": "calibration", "grid": grid.to_dict(), "runs": runs, "seed": base_seed,
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
     out_dir = Path(out_dir)
-    store = RunStore(out_dir, description).open()
-    atomic_write_text(out_dir / "config.toml", config_to_toml(config))
-    atomic_write_text(out_dir / "grid.toml", grid.to_toml())
-    jobs = calibration_jobs(grid, runs, base_seed)
-    engine = make_backend(backend, workers, address)
+    store = RunStore(out_dir, description)
+    engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
     try:
+        store.open()
+        atomic_write_text(out_dir / "config.toml", config_to_toml(config))
+        atomic_write_text(out_dir / "grid.toml", grid.to_toml())
+        jobs = calibration_jobs(grid, runs, base_seed)
         outcome = run_sweep(store, jobs, engine, task, payload, on_result=run_record,
                             progress="calibrate" if progress else False)
     finally:
@@ -339,8 +340,7 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
     description = {"stage": "best", "params": params, "runs": runs, "seed": base_seed,
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
     out_dir = Path(out_dir)
-    store = RunStore(out_dir, description).open()
-    atomic_write_text(out_dir / "config.toml", config_to_toml(run_config))
+    store = RunStore(out_dir, description)
 
     def on_result(job: Job, summary: dict) -> dict:
         run_dir = store.runs_dir / job.key
@@ -348,8 +348,10 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
             _replace_dir(run_dir, lambda tmp: write_outputs(summary["result"], tmp, model, run_config))
         return run_record(job, summary)
 
-    engine = make_backend(backend, workers, address)
+    engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
     try:
+        store.open()
+        atomic_write_text(out_dir / "config.toml", config_to_toml(run_config))
         outcome = run_sweep(store, best_jobs(params, runs, base_seed), engine, task, payload, on_result,
                             progress="best" if progress else False)
     finally:

@@ -173,3 +173,21 @@ def test_best_params_file_with_an_unknown_parameter_is_input_error(tmp_path):
     path.write_text(json.dumps({"params": {"learning_rate": 0.1}}))
     with pytest.raises(InputError, match="lacks 'trace_decay'"):
         load_best_params(path)
+
+
+def test_best_with_a_missing_params_file_exits_2_naming_it(tmp_path, capsys):
+    code = main(["best", "--params", str(tmp_path / "none.json"), "--out", str(tmp_path / "o"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and "none.json" in err and len(err.strip().splitlines()) == 1
+
+
+def test_calibrate_on_ray_where_no_cluster_answers_exits_2(tmp_path, capsys, files):
+    pytest.importorskip("ray")
+    from ray_cluster import free_port
+
+    address = f"127.0.0.1:{free_port()}"
+    code = main(["calibrate", "--grid", str(files / "grid.toml"), "--backend", "ray", "--address", address,
+                 "--out", str(tmp_path / "o"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and address in err and "no Ray cluster answers" in err
+    assert not (tmp_path / "o").exists()
