@@ -41,8 +41,9 @@ def bare_rnea_us(model, repeats=200_000) -> float:
 
 
 def plain_python_us(model, config, steps=20_000, seed=0) -> float:
-    """A simple but real learning step in Python: epsilon-greedy action, motor update (ZOH),
-    pin.rnea torques, one-step Q update on a dict-free numpy table."""
+    """A simple but real learning step in plain Python: epsilon-greedy action, motor update (the
+    exact ZOH matrices, as vector arithmetic), pin.rnea torques, a reward from them, state binning,
+    one-step Q update on a numpy table."""
     dt = config["sim"]["control_dt_s"]
     d = config["sim"]["velocity_increment_rad_s"]
     motor = MotorModel.from_config(config, dt)
@@ -62,6 +63,9 @@ def plain_python_us(model, config, steps=20_000, seed=0) -> float:
         vk = min(nv - 1, max(0, int(np.floor(v[1] / vbin + 0.5)) + half))
         return ((ia * nk + ik) * nv + va) * nv + vk
 
+    ad00, ad01, ad10, ad11 = motor.ad[:, 0, 0], motor.ad[:, 0, 1], motor.ad[:, 1, 0], motor.ad[:, 1, 1]
+    bd0, bd1 = motor.bd[:, 0], motor.bd[:, 1]
+    ac0, ac1, bc = motor.a_cont[:, 1, 0], motor.a_cont[:, 1, 1], motor.b_cont[:, 1]
     q, v, cmd, cmd_v = crouch.copy(), np.zeros(3), crouch.copy(), np.zeros(2)
     s = state(q, v)
     start = time.perf_counter()
@@ -70,7 +74,8 @@ def plain_python_us(model, config, steps=20_000, seed=0) -> float:
         cmd_v += (np.array([a // 3, a % 3]) - 1) * d
         cmd[:2] += cmd_v * dt
         cmd[2] = -(cmd[0] + cmd[1])
-        q, v, acc = motor.step(q, v, cmd)
+        q, v = ad00 * q + ad01 * v + bd0 * cmd, ad10 * q + ad11 * v + bd1 * cmd  # exact ZOH motor update
+        acc = ac0 * q + ac1 * v + bc * cmd
         tau = pin.rnea(m, data, q, v, acc)
         s2 = state(q, v)
         r = 0.0 if np.all(np.abs(tau) < 100.0) else -10.0  # a reward from the torques, as Eq. 5 needs

@@ -121,9 +121,9 @@ def test_learner_memory_is_small(model, config):
 @pytest.mark.slow
 def test_default_configuration_stands_up_for_a_seed(model, config):
     """Full default runs (about a second each) learn routes that stand (positive reward); the
-    success rate over many seeds is measured by benchmarks/bench_learning_seeds.py (~80 %)."""
+    success rate over many seeds is measured by benchmarks/bench_learning_seeds.py (80 % of 40)."""
     results = [learn(model, config, seed=s) for s in (0, 1, 2)]
-    assert sum(r.greedy_reward > 0 for r in results) >= 1
+    assert sum(r.greedy_reward > 0 for r in results) >= 2
     for r in results:
         if r.greedy_outcome == "stood":
             final = r.greedy_route.q[-1]
