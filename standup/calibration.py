@@ -102,7 +102,7 @@ def _worker_model(payload: dict):
 def learning_task(payload: dict, job: Job) -> dict:
     """One learning run (in a worker): the learner with ``job.params`` and ``job.seed``.
 
-    Returns the run's summary; with ``payload["with_outputs"]`` also the whole LearningResult."""
+    Returns the run's summary; with ``payload["with_outputs"]`` also its output files (``files``)."""
     from standup.learning import learn
 
     model = _worker_model(payload)
@@ -113,8 +113,20 @@ def learning_task(payload: dict, job: Job) -> dict:
                "steps": int(result.steps_total), "wall_s": float(result.wall_s),
                "cpu_s": time.process_time() - cpu_start}
     if payload["with_outputs"]:
-        summary["result"] = result
+        summary["files"] = learning_output_files(result, model)
     return summary
+
+
+def learning_output_files(result, model) -> dict[str, bytes]:
+    """One run's outputs as ``standup learn`` writes them (route.csv, route_4s.csv, learning.csv,
+    summary.json, q_table.npz, config.toml, reward_curve.png), as bytes by file name.
+
+    Made in the worker, so the driver only writes bytes and workers on other machines can send them."""
+    from standup.run_files import write_run
+
+    with tempfile.TemporaryDirectory(prefix="standup-run-") as tmp:
+        write_run(tmp, result, model, force=True, plot=True)
+        return {p.name: p.read_bytes() for p in sorted(Path(tmp).iterdir()) if p.is_file()}
 
 
 def run_record(job: Job, summary: dict) -> dict:
@@ -307,18 +319,10 @@ def pick_winner(records: list[dict]) -> dict:
     return max(records, key=lambda r: (r["reward"], -r["run"]))
 
 
-def write_learning_outputs(result, out_dir: Path, model, config: dict) -> None:
-    """Write one run's outputs the way ``standup learn`` does (route.csv, route_4s.csv, learning.csv,
-    summary.json, q_table.npz, config.toml, reward_curve.png)."""
-    from standup.run_files import write_run
-
-    write_run(out_dir, result, model, force=True, plot=True)
-
-
 def run_best(model, config: dict, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
              workers: int | None = None, backend: str = "local", address: str | None = None,
              progress: bool = True, calibrated_with: str | None = None, task: Callable = learning_task,
-             payload: Any = None, write_outputs: Callable | None = None) -> BestResult:
+             payload: Any = None) -> BestResult:
     """Learn ``runs`` times (default ``config["calibration"]["best_runs"]``) with ``params`` and keep the
     run with the highest reward.
 
@@ -334,8 +338,6 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
     base_seed = int(config["calibration"]["seed"])
     if payload is None:
         payload = make_payload(model, config, with_outputs=True)
-    if write_outputs is None:
-        write_outputs = write_learning_outputs
     run_config = config_with_params(config, params)
     description = {"stage": "best", "params": params, "runs": runs, "seed": base_seed,
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
@@ -344,8 +346,8 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
 
     def on_result(job: Job, summary: dict) -> dict:
         run_dir = store.runs_dir / job.key
-        if "result" in summary:
-            _replace_dir(run_dir, lambda tmp: write_outputs(summary["result"], tmp, model, run_config))
+        if "files" in summary:
+            _replace_dir(run_dir, lambda tmp: [(tmp / name).write_bytes(data) for name, data in summary["files"].items()])
         return run_record(job, summary)
 
     engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing

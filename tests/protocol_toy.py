@@ -35,12 +35,8 @@ def toy_task(payload: dict, job) -> dict:
     return {"reward": reward, "outcome": outcome, "steps": steps, "wall_s": 0.0}
 
 
-def toy_write_outputs(result, out_dir, model, config) -> None:
-    """The toy's 'learn outputs': one file naming the run's reward."""
-    (out_dir / "reward.txt").write_text(repr(result))
-
-
 def toy_best_task(payload: dict, job) -> dict:
+    """A toy run that also returns its 'learn outputs': one file holding its reward."""
     summary = toy_task(payload, job)
-    summary["result"] = summary["reward"]
+    summary["files"] = {"reward.txt": repr(summary["reward"]).encode()}
     return summary

@@ -154,3 +154,20 @@ def test_sweep_killed_by_a_signal_resumes_without_redoing_finished_runs(tmp_path
     run_calibration(None, CONFIG, grid(), out_dir=fresh, workers=1, progress=False, task=toy_task, payload={})
     assert (out / CALIBRATION_CSV).read_text() == (fresh / CALIBRATION_CSV).read_text()
     assert (out / "best_params.json").read_text() == (fresh / "best_params.json").read_text()
+
+
+def test_best_of_n_keeps_the_highest_reward_and_copies_its_files(tmp_path):
+    from protocol_toy import toy_best_task
+    from standup.calibration import run_best
+
+    params = {"learning_rate": 0.2, "trace_decay": 0.8, "epsilon_half_life_episodes": 100.0}
+    result = run_best(None, CONFIG, params, runs=6, out_dir=tmp_path, workers=1, progress=False,
+                      task=toy_best_task, payload={})
+    rewards = [toy_reward(params, hand_seed("best", 7, params, r))[0] for r in range(6)]
+    assert result.rewards == rewards
+    assert result.winner_run == rewards.index(max(rewards))
+    assert (result.winner_dir / "reward.txt").read_text() == repr(max(rewards))
+    assert len(list((tmp_path / "runs").glob("run*/reward.txt"))) == 6
+    again = run_best(None, CONFIG, params, runs=6, out_dir=tmp_path, workers=1, progress=False,
+                     task=toy_best_task, payload={})
+    assert (again.ran, again.reused, again.winner_run) == (0, 6, result.winner_run)
