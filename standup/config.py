@@ -11,9 +11,10 @@ from typing import Any
 from standup.exceptions import InputError
 
 #: Dotted keys whose values may take either sign (all other numbers keep their default's sign).
-SIGNED_KEYS: set[str] = set()
+SIGNED_KEYS: set[str] = {"reduce.stand_knee_rad"}
 #: Dotted keys that take one of a fixed set of strings.
 CHOICES: dict[str, tuple[str, ...]] = {}
+CHOICES["evaluation.power_std_of"] = ("abs", "signed")  # energy: Eq. 7 of |power| or signed power
 
 # learning: the simulator, Eq. 5 reward and Q(lambda) (standup/sim.py, standup/learning.py)
 SIGNED_KEYS |= {"reward.fail", "reward.timeout", "learning.initial_q"}
@@ -23,6 +24,7 @@ CHOICES.update({
     "sim.command_hold": ("ramp", "step"),
     "learning.trace_kind": ("replacing", "accumulating"),
 })
+CHOICES["viz.compare_layout"] = ("ghost", "side")  # viz: how --compare draws the second routine
 
 
 def default_config() -> dict[str, Any]:

@@ -11,9 +11,14 @@ from standup.exceptions import CheckFailed, InputError
 #: Sub-command modules (in standup.cli); each defines ``add_parser(subparsers)`` that sets ``func``.
 COMMANDS = [
     "model_cmd",
+    "reduce_cmd",
     "learn_cmd",
     "calibrate_cmd",
     "best_cmd",
+    "evaluate_cmd",
+    "analyze_log_cmd",
+    "reproduce_cmd",
+    "preview_cmd",
 ]
 
 
