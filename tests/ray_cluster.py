@@ -31,10 +31,9 @@ class LocalRayCluster:
                     "--num-gpus=0", f"--object-store-memory={object_store_bytes}", "--include-dashboard=false",
                     "--node-ip-address=127.0.0.1", f"--temp-dir={self.temp_dir}", "--disable-usage-stats"]
         self.proc = None
-        # Ray enables token authentication by default: this cluster gets its own random token, which the
-        # driver (this process) finds through RAY_AUTH_TOKEN_PATH while the cluster runs.
-        self.token_path = Path(self.temp_dir) / "auth_token"
-        self.token_path.write_text(secrets.token_hex(32))
+        # Ray enables token authentication by default: the clusters of this test process share one random
+        # token (Ray's driver caches the token it first read), found through RAY_AUTH_TOKEN_PATH.
+        self.token_path = _session_token()
         self._old_token_env = os.environ.get("RAY_AUTH_TOKEN_PATH")
 
     def start(self, timeout_s: float = 120.0) -> "LocalRayCluster":
@@ -77,6 +76,22 @@ class LocalRayCluster:
         else:
             os.environ["RAY_AUTH_TOKEN_PATH"] = self._old_token_env
         shutil.rmtree(self.temp_dir, ignore_errors=True)
+
+
+_TOKEN: Path | None = None
+
+
+def _session_token() -> Path:
+    """A token file made once per test process (removed when the process ends)."""
+    global _TOKEN
+    if _TOKEN is None:
+        import atexit
+
+        folder = Path(tempfile.mkdtemp(prefix="ray-token-", dir="/tmp"))
+        _TOKEN = folder / "auth_token"
+        _TOKEN.write_text(secrets.token_hex(32))
+        atexit.register(shutil.rmtree, folder, True)
+    return _TOKEN
 
 
 def _group_alive(pgid: int) -> bool:
