@@ -18,6 +18,9 @@ from standup.route import write_route_csv
 
 JOINTS = ("ankle", "knee", "hip")
 GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
+#: Sections that only shape the evaluation, not a learning run: left out of what the protocol
+#: fingerprints, so changing them (e.g. the motor constants) reuses the finished runs.
+EVALUATION_SECTIONS = ("evaluation", "electrical", "sensor_log", "reproduce")
 
 
 def paper_results() -> dict:
@@ -63,15 +66,16 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     out = Path(out_dir)
     cfg = quick_config(config) if quick else config
     atomic_write_text(out / "config.toml", config_to_toml(cfg))
+    learn_cfg = {k: v for k, v in cfg.items() if k not in EVALUATION_SECTIONS}
     grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
-    cal = run_calibration(model, cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
+    cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
                           progress=progress)
-    best = run_best(model, cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
-                    progress=progress, calibrated_with=config_fingerprint(cfg))
+    best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
+                    progress=progress, calibrated_with=config_fingerprint(learn_cfg))
     winner = next(r for r in best.records if r["run"] == best.winner_run)
     notes = list(best.warnings)
     # Learning is reproducible from its seed: run the winner again here to hold its greedy route.
-    result = learn(model, config_with_params(cfg, best.params), winner["seed"])
+    result = learn(model, config_with_params(learn_cfg, best.params), winner["seed"])
     if abs(result.greedy_reward - winner["reward"]) > 1e-9:
         notes.append(f"re-running the winner gave reward {result.greedy_reward} instead of {winner['reward']}")
     if result.greedy_outcome != "stood":
