@@ -1,0 +1,198 @@
+"""Safety checks of a route before it goes to a robot: limits, speed, torque, balance, start, data."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from standup.route import Route
+
+#: The checks in the order they are reported.
+CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp")
+
+
+@dataclass
+class CheckResult:
+    """One check: ``passed``, and its worst sample (``worst`` against ``limit``, both in ``unit``).
+
+    ``sample`` is the 0-based data row, ``time_s`` its time, ``joint`` the joint at fault (or None).
+    ``slack`` is how far the worst sample is inside the limit (negative: beyond it), in ``unit``.
+    """
+
+    name: str
+    passed: bool
+    detail: str
+    worst: float | None = None
+    limit: float | None = None
+    slack: float | None = None
+    unit: str = ""
+    sample: int | None = None
+    time_s: float | None = None
+    joint: str | None = None
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in ("name", "passed", "detail", "worst", "limit", "slack", "unit",
+                                               "sample", "time_s", "joint")}
+
+
+@dataclass
+class CheckReport:
+    """All checks of one route; ``passed`` only when every check passed."""
+
+    results: list[CheckResult] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.results)
+
+    @property
+    def failed(self) -> list[CheckResult]:
+        return [r for r in self.results if not r.passed]
+
+    def __getitem__(self, name: str) -> CheckResult:
+        for r in self.results:
+            if r.name == name:
+                return r
+        raise KeyError(name)
+
+    def as_dict(self) -> dict:
+        return {"passed": self.passed, "checks": [r.as_dict() for r in self.results]}
+
+
+def route_derivatives(t: np.ndarray, q: np.ndarray, config: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Joint velocities (rad/s) and accelerations (rad/s^2) of a route.
+
+    Interim: second-order finite differences (``numpy.gradient``, one-sided second order at the
+    ends) applied twice; to be replaced by the project's smooth differentiation."""
+    v = np.gradient(q, t, axis=0, edge_order=2)
+    return v, np.gradient(v, t, axis=0, edge_order=2)
+
+
+def _worst(slack: np.ndarray, t: np.ndarray, joint_names) -> tuple[int, int | None]:
+    """(sample, joint index) of the least slack in a (N,) or (N, 3) array."""
+    if slack.ndim == 1:
+        return int(np.argmin(slack)), None
+    flat = int(np.argmin(slack))
+    return flat // slack.shape[1], flat % slack.shape[1]
+
+
+def _result(name, slack, values, limits, t, joint_names, unit, what) -> CheckResult:
+    """Build a result from per-sample slack (>= 0 passes), the checked values and their limits."""
+    i, j = _worst(slack, t, joint_names)
+    pick = (lambda a: a[i]) if slack.ndim == 1 else (lambda a: a[i, j])
+    s, v, lim = float(pick(slack)), float(pick(values)), float(pick(limits))
+    joint = None if j is None else joint_names[j]
+    passed = s >= 0.0
+    where = f"{joint} " if joint else ""
+    detail = (f"{what}: worst {where}{v:.6g} {unit} (limit {lim:.6g}) at t = {t[i]:.3f} s, sample {i}, "
+              f"{'inside' if passed else 'beyond'} by {abs(s):.3g} {unit}")
+    return CheckResult(name, passed, detail, v, lim, s, unit, i, float(t[i]), joint)
+
+
+def position_bounds(model, config: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Allowed joint range (rad): the URDF limits moved ``joint_limit_margin_rad`` inwards, widened
+    where needed to hold the model's own postures (Crouch, Stand) plus ``posture_tolerance_rad``.
+
+    NAO's Stand knee sits 1.5e-8 rad below its lower limit and Crouch's knee 2.6 mrad from its
+    upper: without the widening the robot's own postures would fail the check."""
+    c = config["checks"]
+    lower = model.limits.lower + c["joint_limit_margin_rad"]
+    upper = model.limits.upper - c["joint_limit_margin_rad"]
+    postures = np.array(list(model.postures.values()))
+    tol = c["posture_tolerance_rad"]
+    return np.minimum(lower, postures.min(axis=0) - tol), np.maximum(upper, postures.max(axis=0) + tol)
+
+
+def check_route(route: Route, model, config: dict) -> CheckReport:
+    """Run every check on ``route`` with ``model`` (a SagittalModel) and ``config['checks']``.
+
+    A route with non-finite values or time that does not increase fails those checks, and the
+    checks that need clean data (derivatives, torques, ZMP) are reported as not evaluated."""
+    c = config["checks"]
+    names = model.joint_names
+    t, q = route.t, route.q
+    report = CheckReport()
+
+    bad_rows = np.flatnonzero(~np.isfinite(np.column_stack([t, q])).all(axis=1))
+    if bad_rows.size:
+        i = int(bad_rows[0])
+        report.results.append(CheckResult("finite", False, f"{bad_rows.size} sample(s) hold NaN or infinity, "
+                                          f"first at sample {i}", sample=i, time_s=float(t[i])))
+    else:
+        report.results.append(CheckResult("finite", True, "every value is finite"))
+
+    steps = np.diff(t)
+    time_ok = bool(np.isfinite(t).all() and abs(t[0]) <= c["time_origin_tolerance_s"] and np.all(steps > 0))
+    if time_ok:
+        report.results.append(CheckResult("time", True, f"time starts at 0 and increases ({len(t)} samples, "
+                                          f"{route.duration_s:.3f} s)", worst=float(steps.min()), unit="s"))
+    else:
+        with np.errstate(invalid="ignore"):
+            bad = np.flatnonzero(~(steps > 0))
+        if abs(t[0]) > c["time_origin_tolerance_s"] or not np.isfinite(t[0]):
+            detail, i = f"time starts at {t[0]} s, not 0", 0
+        else:
+            i = int(bad[0]) + 1
+            detail = f"time does not increase at sample {i} ({t[i - 1]} s then {t[i]} s)"
+        report.results.append(CheckResult("time", False, detail, sample=i, time_s=float(t[i]), unit="s"))
+
+    start = model.posture(c["start_posture"])
+    if np.isfinite(q[0]).all():
+        dev = np.abs(q[0] - start)
+        j = int(np.argmax(dev))
+        ok = bool(dev[j] <= c["start_tolerance_rad"])
+        report.results.append(CheckResult(
+            "start", ok, f"first sample is {dev[j]:.3g} rad from {c['start_posture']} at the {names[j]} "
+            f"(allowed {c['start_tolerance_rad']:.3g})", float(q[0, j]), float(start[j]),
+            float(c["start_tolerance_rad"] - dev[j]), "rad", 0, float(t[0]), names[j]))
+    else:
+        report.results.append(CheckResult("start", False, "first sample is not finite", sample=0, time_s=float(t[0])))
+
+    clean = bool(not bad_rows.size and time_ok)
+    if np.isfinite(q).all():
+        lo, hi = position_bounds(model, config)
+        slack = np.minimum(q - lo, hi - q)
+        near_upper = (hi - q) < (q - lo)
+        limits = np.where(near_upper, hi, lo) * np.ones_like(q)
+        report.results.append(_result("position", slack, q, limits, t, names, "rad",
+                                      f"joint range (URDF limits less {c['joint_limit_margin_rad']} rad)"))
+    else:
+        report.results.append(CheckResult("position", False, "not evaluated: non-finite angles"))
+
+    if not clean:
+        for name in ("velocity", "effort", "zmp"):
+            report.results.append(CheckResult(name, False, "not evaluated: the data is not finite and increasing in time"))
+        return report
+
+    v, a = route_derivatives(t, q, config)
+    vmax = model.limits.velocity * c["velocity_limit_fraction"]
+    report.results.append(_result("velocity", vmax - np.abs(v), np.abs(v), np.broadcast_to(vmax, v.shape), t, names,
+                                  "rad/s", f"|velocity| within {c['velocity_limit_fraction']:g} x URDF limit"))
+    tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    emax = model.limits.effort * c["effort_limit_fraction"]
+    report.results.append(_result("effort", emax - np.abs(tau), np.abs(tau), np.broadcast_to(emax, tau.shape), t,
+                                  names, "N m", f"|RNEA torque| within {c['effort_limit_fraction']:g} x URDF effort"))
+    wrench = np.array([model.ground_wrench(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    fz = wrench[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zmp = np.where(fz > 0, -wrench[:, 4] / fz, np.nan)
+    margin = np.where(fz > 0, model.zmp_margin(zmp), -np.inf)
+    slack = margin - c["zmp_margin_m"]
+    res = _result("zmp", slack, np.nan_to_num(zmp, nan=np.inf), np.full_like(zmp, c["zmp_margin_m"]), t, names, "m",
+                  f"ZMP at least {c['zmp_margin_m']} m inside the sole [{model.heel_x:.4f}, {model.toe_x:.4f}] m")
+    if not np.all(fz > 0):
+        i = int(np.argmax(~(fz > 0)))
+        res.detail = f"the feet leave the ground (vertical ground force {fz[i]:.3g} N) at t = {t[i]:.3f} s, sample {i}"
+    report.results.append(res)
+    return report
+
+
+def format_report(report: CheckReport) -> str:
+    """A table of the checks, one line each, and the verdict."""
+    lines = [f"{'check':<9} {'result':<6} detail"]
+    for r in report.results:
+        lines.append(f"{r.name:<9} {'pass' if r.passed else 'FAIL':<6} {r.detail}")
+    lines.append("all checks passed" if report.passed else
+                 f"{len(report.failed)} check(s) failed: {', '.join(r.name for r in report.failed)}")
+    return "\n".join(lines)
