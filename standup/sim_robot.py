@@ -50,16 +50,17 @@ class SimulatedNao:
     """The leg joints of a NAO and their motors, stepped in real time.
 
     ``step_s``: motor model step (the command is held over each step). ``clock``: a monotonic
-    time source in s. Sensor noise (``position_noise_rad``, ``current_noise_a``) is Gaussian,
-    from ``seed``. ``current_a(torque_nm, velocity_rad_s)``: per-motor DC motor model.
+    time source in s. Sensor noise (``[sim_robot] position_noise_rad``, ``current_noise_a``) is
+    Gaussian, from ``noise_seed``. ``dc_motor``: a ``standup.electrical.DCMotorModel`` whose
+    ``motor_current(joint torque, joint speed)`` gives one motor's current.
     """
 
-    def __init__(self, model, config: dict, current_a, clock=time.monotonic):
+    def __init__(self, model, config: dict, dc_motor, clock=time.monotonic):
         c = config["sim_robot"]
         self.model = model
         self.step_s = c["step_s"]
         self.clock = clock
-        self.current_a = current_a
+        self.dc_motor = dc_motor
         self.position_noise_rad = c["position_noise_rad"]
         self.current_noise_a = c["current_noise_a"]
         self.rng = np.random.default_rng(c["noise_seed"])
@@ -109,10 +110,16 @@ class SimulatedNao:
                 self._trajectory = None
 
     # -------------------------------------------------------------- motions
-    def start_motion(self, names, keys: list[np.ndarray], times: list[np.ndarray]) -> float:
+    def start_motion(self, names, keys: list[np.ndarray], times: list[np.ndarray], call: str = "angleInterpolation") -> float:
         """Start interpolating joints ``names`` through keyframes (angle lists, time lists in s from
         now), from their current command, with a shape-preserving cubic (PCHIP). Returns the
         duration (s). Joints without stiffness do not move."""
+        names, keys, times = list(names), list(keys), list(times)
+        self.received.append({"call": call, "names": list(names), "keys": [list(map(float, k)) for k in keys],
+                              "times": [list(map(float, t)) for t in times]})
+        if "LHipYawPitch" in names and "RHipYawPitch" not in names:  # one motor on NAO: R follows L
+            k = names.index("LHipYawPitch")
+            names.append("RHipYawPitch"), keys.append(keys[k]), times.append(times[k])
         with self.lock:
             self.advance()
             idx = np.array([JOINTS.index(n) for n in names])
@@ -125,8 +132,6 @@ class SimulatedNao:
                 knots_q = np.concatenate([[current[i]], np.asarray(k, float)])
                 table[:, col] = PchipInterpolator(knots_t, knots_q, extrapolate=True)(np.minimum(grid, knots_t[-1]))
             self._trajectory = (self.sim_time, end, idx, PchipInterpolator(grid, table, axis=0, extrapolate=True))
-            self.received.append({"names": list(names), "keys": [list(map(float, k)) for k in keys],
-                                  "times": [list(map(float, t)) for t in times]})
             return end
 
     def busy(self) -> bool:
@@ -149,15 +154,15 @@ class SimulatedNao:
         return q, v, nao[2]
 
     def currents(self) -> np.ndarray:
-        """Electric current (A) of each joint's motor: the pitch joints from half the merged joint's
-        RNEA torque, the others from zero load torque."""
+        """Electric current (A) of each joint's motor: the pitch joints from their merged joint's
+        RNEA torque (shared by the two legs' motors), the others from zero load torque."""
         q, v, a = self.planar_state()
         tau = self.model.rnea(q, v, a)
         per_joint = np.zeros(len(JOINTS))
         for side in SIDES:
             for p, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
-                per_joint[JOINTS.index(side + joint)] = 0.5 * tau[p]
-        return np.asarray(self.current_a(per_joint, self.v), dtype=float)
+                per_joint[JOINTS.index(side + joint)] = tau[p]
+        return np.asarray(self.dc_motor.motor_current(per_joint, self.v), dtype=float)
 
     def read(self, joints, quantity: str, noisy: bool = True) -> np.ndarray:
         """Current values of ``quantity`` ('position', 'command', 'current', 'stiffness') of ``joints``."""
@@ -212,13 +217,12 @@ class ALMotion:
 
     __qi_threading__ = "multi"  # what @qi.multiThreaded() sets: calls may overlap (reads during a motion)
 
-    def __init__(self, robot: SimulatedNao, sleep=time.sleep):
-        self.robot = robot
-        self._sleep = sleep
+    def __init__(self, robot: SimulatedNao):
+        self.robot = robot  # (qi binds every callable attribute as a method: keep only data here)
 
     def _wait(self):
         while self.robot.busy():
-            self._sleep(self.robot.step_s)
+            time.sleep(self.robot.step_s)
 
     def angleInterpolation(self, names, angleLists, timeLists, isAbsolute):
         """Move joints through keyframes (rad) at times (s from now); blocks until done."""
@@ -257,8 +261,8 @@ class ALMotion:
         return list(joint_names(name))
 
     def simReceived(self):
-        """(Simulator only) every angleInterpolation received: [[names, angles, times], ...]."""
-        return [[r["names"], r["keys"], r["times"]] for r in self.robot.received]
+        """(Simulator only) every motion received, oldest first: [[call, names, angles, times], ...]."""
+        return [[r["call"], r["names"], r["keys"], r["times"]] for r in self.robot.received]
 
 
 class ALRobotPosture:
@@ -288,7 +292,7 @@ class ALRobotPosture:
         mid = 0.5 * (now + target)
         keys = [np.array([mid[i], target[i]]) for i in range(len(JOINTS))]
         times = [np.array([0.5 * duration, duration])] * len(JOINTS)
-        self.robot.start_motion(JOINTS, keys, times)
+        self.robot.start_motion(JOINTS, keys, times, call="goToPosture " + postureName)
         self.motion._wait()
         return True
 

@@ -12,6 +12,9 @@ from standup.exceptions import CheckFailed, InputError
 COMMANDS = [
     "model_cmd",
     "check_cmd",
+    "export_cmd",
+    "send_cmd",
+    "sim_robot_cmd",
 ]
 
 
