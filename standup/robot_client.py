@@ -36,9 +36,14 @@ def almemory_key(joint: str, quantity: str) -> str:
     return f"Device/SubDeviceList/{joint}/{SUFFIX[quantity]}"
 
 
+#: NAO's DCM time (ms): the robot-side time of the sensor values read with it.
+DCM_TIME_KEY = "DCM/Time"
+
+
 def record_keys() -> list[str]:
-    """ALMemory keys sampled by --record: position, current and command of every recorded joint."""
-    return [almemory_key(j, q) for j in RECORDED_JOINTS for q in ("position", "current", "command")]
+    """ALMemory keys sampled by --record: the DCM time, then position, current and command of every
+    recorded joint."""
+    return [DCM_TIME_KEY] + [almemory_key(j, q) for j in RECORDED_JOINTS for q in ("position", "current", "command")]
 
 
 @dataclass
@@ -147,18 +152,32 @@ def sample_memory(memory, keys: list, period_s: float, samples: int, t0: float, 
     return Recording(list(keys), t, values)
 
 
-def recording_to_log(rec: Recording) -> SensorLog:
-    """A sensor log (``standup.sensor_log``) of a recording: the pitch joints as channels, the other
-    joints as passed-over ALMemory columns."""
+def recording_to_log(rec: Recording) -> tuple[SensorLog, int]:
+    """A sensor log (``standup.sensor_log``) of a recording and the number of samples dropped.
+
+    The pitch joints become channels, the other joints passed-over ALMemory columns. When the
+    robot's DCM time was read, it is the log's time (s): the values belong to that DCM cycle, not
+    to the moment the client's call returned; a sample that repeats the previous one's DCM time
+    (two reads within one cycle) is the same measurement and is dropped."""
+    t, values = rec.t, rec.values
+    keys = list(rec.keys)
+    if DCM_TIME_KEY in keys:
+        k = keys.index(DCM_TIME_KEY)
+        dcm = values[:, k] / 1000.0
+        keep = np.concatenate([[True], np.diff(dcm) > 0])
+        t, values = dcm[keep] - dcm[0], values[keep]
+        values = np.delete(values, k, axis=1)
+        keys.pop(k)
+    dropped = len(rec.t) - len(t)
     channels, extra = {}, {}
-    for i, key in enumerate(rec.keys):
+    for i, key in enumerate(keys):
         joint = key.split("/")[2]
         quantity = next(q for q, s in SUFFIX.items() if key.endswith(s))
         if joint[:1] in SIDES and joint[1:] in PITCH:
-            channels[f"{joint}_{quantity}"] = rec.values[:, i]
+            channels[f"{joint}_{quantity}"] = values[:, i]
         else:
-            extra[key] = rec.values[:, i]
-    return SensorLog(rec.t, channels, extra)
+            extra[key] = values[:, i]
+    return SensorLog(t, channels, extra), dropped
 
 
 def run_routine(session, plan: SendPlan) -> Recording | None:

@@ -30,6 +30,8 @@ MOTOR_OF = {"HipYawPitch": "hip", "HipRoll": "hip", "HipPitch": "hip", "KneePitc
 #: Joint groups that ALMotion accepts in place of names.
 GROUPS = {"Body": JOINTS, "Legs": JOINTS, "LLeg": JOINTS[:6], "RLeg": JOINTS[6:], "Joints": JOINTS}
 PREFIX = "Device/SubDeviceList/"
+#: NAO's DCM time (ms since the robot started); here the simulated time of the values served.
+DCM_TIME_KEY = "DCM/Time"
 KEY_SUFFIX = {"Position/Sensor/Value": "position", "Position/Actuator/Value": "command",
               "ElectricCurrent/Sensor/Value": "current", "Stiffness/Actuator/Value": "stiffness"}
 
@@ -81,6 +83,7 @@ class SimulatedNao:
         self.command = self.q.copy()
         self.stiffness = np.full(len(JOINTS), c["initial_stiffness"])
         self.sim_time = self.clock()
+        self.boot_time = self.sim_time
         self.lock = threading.RLock()
         self._trajectory = None  # (t0, end, index array, interpolator) of the running motion
         self.received: list[dict] = []  # every motion call, for inspection
@@ -98,13 +101,15 @@ class SimulatedNao:
         now = self.clock() if now is None else now
         with self.lock:
             while self.sim_time + self.step_s <= now:
-                u = self._command_at(self.sim_time)
+                # Hold the command of the step's midpoint: second-order accurate for a smooth command.
+                u = self._command_at(self.sim_time + 0.5 * self.step_s)
                 u = np.where(self.stiffness > 0, u, self.q)  # a limp joint does not follow
-                self.command = u
                 x = np.einsum("jik,jk->ji", self.ad, np.stack([self.q, self.v], axis=-1)) + self.bd * u[:, None]
                 self.q, self.v = x[:, 0], x[:, 1]
-                self.acc = self.a_cont[:, 0] * self.q + self.a_cont[:, 1] * self.v + self.b_cont * u
                 self.sim_time += self.step_s
+                held = np.where(self.stiffness > 0, self._command_at(self.sim_time), self.q)
+                self.command = held
+                self.acc = self.a_cont[:, 0] * self.q + self.a_cont[:, 1] * self.v + self.b_cont * held
             if self._trajectory is not None and self.sim_time > self._trajectory[0] + self._trajectory[1]:
                 self.command = self._command_at(self.sim_time)
                 self._trajectory = None
@@ -164,10 +169,12 @@ class SimulatedNao:
                 per_joint[JOINTS.index(side + joint)] = tau[p]
         return np.asarray(self.dc_motor.motor_current(per_joint, self.v), dtype=float)
 
-    def read(self, joints, quantity: str, noisy: bool = True) -> np.ndarray:
-        """Current values of ``quantity`` ('position', 'command', 'current', 'stiffness') of ``joints``."""
+    def read(self, joints, quantity: str, noisy: bool = True, advance: bool = True) -> np.ndarray:
+        """Values of ``quantity`` ('position', 'command', 'current', 'stiffness') of ``joints`` now
+        (``advance``) or at the last step (to read several quantities of one instant)."""
         with self.lock:
-            self.advance()
+            if advance:
+                self.advance()
             idx = [JOINTS.index(j) for j in joints]
             if quantity == "position":
                 out = self.q[idx].copy()
@@ -310,6 +317,8 @@ class ALMemory:
 
     @staticmethod
     def _parse(key: str) -> tuple[str, str]:
+        if key == DCM_TIME_KEY:
+            return "", "time"
         if isinstance(key, str) and key.startswith(PREFIX):
             rest = key[len(PREFIX):]
             joint, _, suffix = rest.partition("/")
@@ -318,8 +327,7 @@ class ALMemory:
         raise RuntimeError(f"ALMemory (simulated): no key '{key}'")
 
     def getData(self, key):
-        joint, quantity = self._parse(key)
-        return float(self.robot.read([joint], quantity)[0])
+        return self.getListData([key])[0]
 
     def getListData(self, keys):
         """Values of several keys read at one instant."""
@@ -329,13 +337,16 @@ class ALMemory:
             out = []
             cache = {}
             for joint, quantity in parsed:
+                if quantity == "time":
+                    out.append(1000.0 * (self.robot.sim_time - self.robot.boot_time))
+                    continue
                 if quantity not in cache:
-                    cache[quantity] = dict(zip(JOINTS, self.robot.read(JOINTS, quantity)))
+                    cache[quantity] = dict(zip(JOINTS, self.robot.read(JOINTS, quantity, advance=False)))
                 out.append(float(cache[quantity][joint]))
             return out
 
     def getDataListName(self):
-        return [almemory_key(j, q) for j in JOINTS for q in ("position", "command", "current")]
+        return [DCM_TIME_KEY] + [almemory_key(j, q) for j in JOINTS for q in ("position", "command", "current")]
 
 
 def serve(robot: SimulatedNao, listen_url: str):

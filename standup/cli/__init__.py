@@ -15,6 +15,7 @@ COMMANDS = [
     "export_cmd",
     "send_cmd",
     "sim_robot_cmd",
+    "identify_cmd",
 ]
 
 

@@ -43,10 +43,11 @@ def run(args) -> int:
     finally:
         session.close()
     if recording is not None:
-        log = robot_client.recording_to_log(recording)
+        log, dropped = robot_client.recording_to_log(recording)
         write_sensor_log_csv(args.record, log)
-        steps = recording.t[1:] - recording.t[:-1]
-        print(f"recorded {len(recording.t)} samples over {recording.t[-1] - recording.t[0]:.3f} s "
-              f"(period {steps.mean() * 1000:.2f} ms mean, {steps.max() * 1000:.2f} ms max) into {args.record}")
+        steps = log.t[1:] - log.t[:-1]
+        print(f"recorded {len(log.t)} samples over {log.t[-1] - log.t[0]:.3f} s (period {steps.mean() * 1000:.2f} ms "
+              f"mean, {steps.max() * 1000:.2f} ms max{f', {dropped} repeated sample(s) dropped' if dropped else ''}) "
+              f"into {args.record}")
     print("routine sent")
     return 0
