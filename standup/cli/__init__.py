@@ -16,6 +16,9 @@ COMMANDS = [
     "send_cmd",
     "sim_robot_cmd",
     "identify_cmd",
+    "evaluate_cmd",
+    "analyze_log_cmd",
+    "reproduce_cmd",
 ]
 
 
