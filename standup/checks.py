@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from standup.energy import motion_from_route
 from standup.route import Route
 
 #: The checks in the order they are reported.
@@ -60,13 +61,12 @@ class CheckReport:
         return {"passed": self.passed, "checks": [r.as_dict() for r in self.results]}
 
 
-def route_derivatives(t: np.ndarray, q: np.ndarray, config: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Joint velocities (rad/s) and accelerations (rad/s^2) of a route.
-
-    Interim: second-order finite differences (``numpy.gradient``, one-sided second order at the
-    ends) applied twice; to be replaced by the project's smooth differentiation."""
-    v = np.gradient(q, t, axis=0, edge_order=2)
-    return v, np.gradient(v, t, axis=0, edge_order=2)
+def step_velocities(t: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(N, 3) joint speeds (rad/s) between consecutive samples, row k for the step into sample k
+    (row 0 repeats row 1): the speed the robot's interpolation follows from keyframe to keyframe.
+    Not smoothed, so a jump in the route shows at its full speed."""
+    v = np.diff(q, axis=0) / np.diff(t)[:, None]
+    return np.vstack([v[:1], v])
 
 
 def _worst(slack: np.ndarray, t: np.ndarray, joint_names) -> tuple[int, int | None]:
@@ -165,10 +165,15 @@ def check_route(route: Route, model, config: dict) -> CheckReport:
             report.results.append(CheckResult(name, False, "not evaluated: the data is not finite and increasing in time"))
         return report
 
-    v, a = route_derivatives(t, q, config)
+    step_v = step_velocities(t, q)
     vmax = model.limits.velocity * c["velocity_limit_fraction"]
-    report.results.append(_result("velocity", vmax - np.abs(v), np.abs(v), np.broadcast_to(vmax, v.shape), t, names,
-                                  "rad/s", f"|velocity| within {c['velocity_limit_fraction']:g} x URDF limit"))
+    report.results.append(_result("velocity", vmax - np.abs(step_v), np.abs(step_v), np.broadcast_to(vmax, step_v.shape),
+                                  t, names, "rad/s", f"|velocity| from sample to sample within "
+                                                     f"{c['velocity_limit_fraction']:g} x URDF limit"))
+    # Torque and balance need accelerations: the project's smooth differentiation on the
+    # evaluation grid (the same as standup evaluate: Savitzky-Golay, [evaluation] section).
+    motion = motion_from_route(route, config, label="route")
+    t, q, v, a = motion.t, motion.q, motion.v, motion.a
     tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
     emax = model.limits.effort * c["effort_limit_fraction"]
     report.results.append(_result("effort", emax - np.abs(tau), np.abs(tau), np.broadcast_to(emax, tau.shape), t,
@@ -179,8 +184,11 @@ def check_route(route: Route, model, config: dict) -> CheckReport:
         zmp = np.where(fz > 0, -wrench[:, 4] / fz, np.nan)
     margin = np.where(fz > 0, model.zmp_margin(zmp), -np.inf)
     slack = margin - c["zmp_margin_m"]
-    res = _result("zmp", slack, np.nan_to_num(zmp, nan=np.inf), np.full_like(zmp, c["zmp_margin_m"]), t, names, "m",
-                  f"ZMP at least {c['zmp_margin_m']} m inside the sole [{model.heel_x:.4f}, {model.toe_x:.4f}] m")
+    res = _result("zmp", slack, margin, np.full_like(margin, c["zmp_margin_m"]), t, names, "m",
+                  f"ZMP's distance inside the sole [{model.heel_x:.4f}, {model.toe_x:.4f}] m at least "
+                  f"{c['zmp_margin_m']} m")
+    i = res.sample
+    res.detail += f" (ZMP x = {zmp[i]:.4f} m)"
     if not np.all(fz > 0):
         i = int(np.argmax(~(fz > 0)))
         res.detail = f"the feet leave the ground (vertical ground force {fz[i]:.3g} N) at t = {t[i]:.3f} s, sample {i}"
