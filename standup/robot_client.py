@@ -137,18 +137,26 @@ class Recording:
     values: np.ndarray
 
 
-def sample_memory(memory, keys: list, period_s: float, samples: int, t0: float, clock=time.perf_counter) -> Recording:
-    """Read ``keys`` with one getListData every ``period_s`` from ``t0`` (clock time), ``samples`` times.
-    Each sample's time is the middle of its call; a late sample is taken at once, never skipped."""
+def sample_memory(memory, keys: list, period_s: float, samples: int, on_first=None, clock=time.perf_counter) -> Recording:
+    """Read ``keys`` with one getListData every ``period_s``, ``samples`` times; ``on_first()`` runs
+    right after the first read (to start the motion). Deadlines count from the first read's answer; each
+    sample's time is the middle of its call; a late sample is taken at once, never skipped."""
     t = np.empty(samples)
     values = np.empty((samples, len(keys)))
+    t0 = None
     for k in range(samples):
-        wait = t0 + k * period_s - clock()
-        if wait > 0:
-            time.sleep(wait)
+        if t0 is not None:
+            wait = t0 + k * period_s - clock()
+            if wait > 0:
+                time.sleep(wait)
         before = clock()
         values[k] = memory.getListData(keys)
-        t[k] = 0.5 * (before + clock()) - t0
+        after = clock()
+        if t0 is None:  # the first read may wait for the robot; the schedule starts when it answers
+            t0 = after
+            if on_first is not None:
+                on_first()
+        t[k] = 0.5 * (before + after) - t0
     return Recording(list(keys), t, values)
 
 
@@ -187,11 +195,15 @@ def run_routine(session, plan: SendPlan) -> Recording | None:
     call = plan.call
     if memory is not None:
         memory.getListData(plan.record_keys)  # fail on a missing key before the robot moves
-    t0 = time.perf_counter()
-    future = motion.angleInterpolation(call["names"], call["angleLists"], call["timeLists"], call["isAbsolute"],
-                                       _async=True)
+    started = []
+
+    def start():
+        started.append(motion.angleInterpolation(call["names"], call["angleLists"], call["timeLists"],
+                                                 call["isAbsolute"], _async=True))
+
+    start()
     recording = None
-    if memory is not None:
-        recording = sample_memory(memory, plan.record_keys, plan.record_period_s, plan.samples, t0)
-    future.value()
+    if memory is not None:  # deadlines from the first read, which the robot answers once the motion started
+        recording = sample_memory(memory, plan.record_keys, plan.record_period_s, plan.samples)
+    started[0].value()
     return recording

@@ -127,11 +127,12 @@ class SimulatedNao:
             names.append("RHipYawPitch"), keys.append(keys[k]), times.append(times[k])
         with self.lock:
             self.advance()
-            idx = np.array([JOINTS.index(n) for n in names])
-            end = max(float(t[-1]) for t in times)
-            grid = np.unique(np.concatenate([[0.0], *[np.asarray(t, float) for t in times]]))
-            table = np.empty((len(grid), len(idx)))
             current = self._command_at(self.sim_time)
+        idx = np.array([JOINTS.index(n) for n in names])
+        end = max(float(t[-1]) for t in times)
+        grid = np.unique(np.concatenate([[0.0], *[np.asarray(t, float) for t in times]]))
+        table = np.empty((len(grid), len(idx)))
+        with self.lock:
             for col, (i, k, t) in enumerate(zip(idx, keys, times)):
                 knots_t = np.concatenate([[0.0], np.asarray(t, float)])
                 knots_q = np.concatenate([[current[i]], np.asarray(k, float)])

@@ -1,0 +1,114 @@
+"""standup send over the real qi protocol, against the simulated NAO on loopback."""
+
+import json
+
+import numpy as np
+import pytest
+
+from standup.cli import main
+from standup.model import SagittalModel
+from standup.robot_client import parse_robot_address
+from standup.route import write_route_csv
+from standup.routines import stock_routine
+from standup.sensor_log import read_sensor_log
+from simrobot_helpers import sim_robot, sim_robot_process  # noqa: F401  (fixtures)
+
+LEG_PITCH = [s + j for s in "LR" for j in ("HipPitch", "KneePitch", "AnklePitch")]
+CARRIED = ["LHipYawPitch", "LHipRoll", "LAnkleRoll", "RHipRoll", "RAnkleRoll"]
+
+
+@pytest.fixture(scope="module")
+def model():
+    return SagittalModel()
+
+
+@pytest.mark.parametrize("address", ["192.168.1.10", "192.168.1.10:9559", "http://nao.local:9559",
+                                     "tcp://nao.local", "tcp://nao.local:0", "tcp://:9559", "nao.local"])
+def test_anything_but_an_explicit_tcp_address_is_refused(model, tmp_path, address):
+    path = tmp_path / "stock.csv"
+    write_route_csv(path, stock_routine(model))
+    assert main(["send", str(path), "--robot", address, "--dry-run"]) == 2
+
+
+def test_explicit_addresses_are_accepted():
+    for a in ("tcp://192.168.1.10:9559", "tcp://nao.local:9559", "tcp://127.0.0.1:1"):
+        assert parse_robot_address(a) == a
+
+
+def test_dry_run_prints_the_calls_and_sends_nothing(model, tmp_path, capsys, sim_robot):
+    url, session = sim_robot
+    path = tmp_path / "stock.csv"
+    write_route_csv(path, stock_routine(model))
+    assert main(["send", str(path), "--robot", url, "--dry-run", "--record", str(tmp_path / "log.csv")]) == 0
+    out = capsys.readouterr().out
+    assert "ALMotion.angleInterpolation" in out and "goToPosture('Crouch'" in out and "400 samples" in out
+    assert session.service("ALMotion").simReceived() == []
+    assert not (tmp_path / "log.csv").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["limit", "fast", "zmp", "start", "nan"])
+def test_a_route_that_fails_its_checks_is_never_sent(model, tmp_path, sim_robot, kind):
+    url, session = sim_robot
+    route = stock_routine(model)
+    if kind == "limit":
+        route.q[:, 1] -= 0.3 * np.exp(-((route.t - 3.5) / 0.2) ** 2)
+    elif kind == "fast":
+        route = stock_routine(model, duration_s=0.3)
+    elif kind == "zmp":
+        route.q[:, 0] -= 0.45 * (route.t / route.t[-1]) ** 3
+    elif kind == "start":
+        route.q[:5, 1] -= 0.2
+    path = tmp_path / "bad.csv"
+    write_route_csv(path, route)
+    if kind == "nan":
+        rows = path.read_text().splitlines()
+        rows[200] = "1.99,nan,0.5,-0.4"
+        path.write_text("\n".join(rows) + "\n")
+    log = tmp_path / "log.csv"
+    assert main(["send", str(path), "--robot", url, "--record", str(log)]) == 1
+    assert main(["export", str(path), "--format", "naoqi-json", "--out", str(tmp_path / "x.json")]) == 1
+    assert session.service("ALMotion").simReceived() == []
+    assert not log.exists() and not (tmp_path / "x.json").exists()
+
+
+@pytest.mark.slow
+def test_send_record_over_qi_records_400_samples_that_analyze_log_reads(model, tmp_path, sim_robot_process, capsys):
+    import qi
+
+    url, _ = sim_robot_process
+    route = stock_routine(model)
+    path = tmp_path / "stock.csv"
+    write_route_csv(path, route)
+    log_path = tmp_path / "log.csv"
+    assert main(["send", str(path), "--robot", url, "--record", str(log_path)]) == 0
+    out = capsys.readouterr().out
+
+    session = qi.Session()
+    session.connect(url)
+    received = session.service("ALMotion").simReceived()
+    session.close()
+    assert [r[0] for r in received] == ["goToPosture Crouch", "angleInterpolation"]
+    names = received[1][1]
+    assert set(LEG_PITCH) <= set(names) and set(CARRIED) <= set(names)
+    assert all(len(k) == len(route.t) - 1 for k in received[1][2])
+
+    log = read_sensor_log(log_path)
+    dropped = int(out.split("repeated sample")[0].split(",")[-1]) if "repeated sample" in out else 0
+    assert len(log.t) == 400 - dropped and dropped <= 4
+    assert 3.95 <= log.t[-1] <= 4.05
+    # The robot ended where the route ends: NAO's Stand (legs averaged, NAO angles).
+    stand = model.posture_extras["naoqi"]["stand"]
+    assert log.position()[-1] == pytest.approx([stand["AnklePitch"], stand["KneePitch"], stand["HipPitch"]], abs=0.01)
+    assert np.all(log.current() > 0)
+    header = log_path.read_text().splitlines()[0].split(",")
+    assert "Device/SubDeviceList/LKneePitch/ElectricCurrent/Sensor/Value" in header
+    assert "Device/SubDeviceList/RHipPitch/Position/Actuator/Value" in header
+
+    out_dir = tmp_path / "analysis"
+    # A loaded test machine can stall the recording client for tens of ms; allow such gaps here.
+    lenient = tmp_path / "gaps.toml"
+    lenient.write_text("[sensor_log]\nmax_gap_s = 0.5\n")
+    assert main(["analyze-log", str(log_path), "--out", str(out_dir), "--config", str(lenient)]) == 0
+    metrics = json.loads(next(out_dir.glob("*.json")).read_text())
+    assert "joints" in json.dumps(metrics)
