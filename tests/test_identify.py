@@ -1,0 +1,82 @@
+"""Motor identification: the model simulation is exact, and PEM recovers known w and zeta."""
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from standup.cli import main
+from standup.config import load_config
+from standup.identify import fit_joint, simulate
+from standup import robot_client
+from standup.sensor_log import write_sensor_log_csv
+from simrobot_helpers import start_sim
+
+
+def lsim(w, zeta, t, u):
+    """Independent reference: scipy's response of 1 / (w^2 s^2 + 2 w zeta s + 1), input linear between samples."""
+    return signal.lsim(signal.lti([1.0], [w * w, 2 * w * zeta, 1.0]), u, t, interp=True)[1]
+
+
+@pytest.mark.parametrize("w,zeta", [(0.0098, 1.4), (0.0097, 0.9), (0.0021, 4.95), (0.05, 1.0)])
+def test_simulation_matches_scipy_lsim(w, zeta):
+    t = np.linspace(0.0, 1.0, 2001)
+    u = 0.3 * np.sin(9 * t) + 0.2 * (t > 0.3) - 0.1 * np.sign(np.sin(23 * t))
+    assert np.abs(simulate(w, zeta, t, u, 0.0) - lsim(w, zeta, t, u)).max() < 1e-6
+
+
+def multisine(t, amplitude, seed):
+    freqs = np.array([1.0, 1.7, 2.9, 4.1, 5.3, 7.1])
+    phase = np.random.default_rng(seed).uniform(0, 2 * np.pi, len(freqs))
+    window = np.sin(np.pi * t / t[-1]) ** 2
+    return amplitude * window * np.sin(2 * np.pi * freqs[None, :] * t[:, None] + phase).mean(axis=1)
+
+
+def test_fit_recovers_parameters_from_noisy_scipy_data():
+    rng = np.random.default_rng(3)
+    fine = np.arange(0.0, 4.0, 0.001)  # the "robot" runs at 1 ms, the log samples every 10 ms
+    u = multisine(fine, 0.3, 1)
+    y = lsim(0.03, 0.7, fine, u)[::10] + 0.5 + rng.normal(0, 5e-4, len(fine[::10]))  # at rest at 0.5
+    fit = fit_joint("knee", fine[::10], 0.5 + u[::10], y, load_config())
+    assert fit.omega_s == pytest.approx(0.03, rel=0.01) and fit.zeta == pytest.approx(0.7, rel=0.01)
+    assert fit.rms_error_rad == pytest.approx(5e-4, rel=0.2)
+
+
+KNOWN = {"ankle": (0.0098, 1.4), "knee": (0.0097, 0.9), "hip": (0.02, 1.5)}
+
+
+@pytest.mark.slow
+def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_path, capsys):
+    """The simulated robot, held in the air, follows a multisine excitation of its leg pitch joints
+    around Crouch; its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
+    overrides = {"motor": {j: {"omega_s": w, "zeta": z} for j, (w, z) in KNOWN.items()},
+                 "sim_robot": {"position_noise_rad": 5e-4, "noise_seed": 7}}
+    robot, server, url, client = start_sim(overrides)
+    try:
+        from standup.sim_robot import nao_posture
+
+        crouch = nao_posture(robot.model, "crouch")
+        motion, memory = client.service("ALMotion"), client.service("ALMemory")
+        motion.setStiffnesses("Body", 1.0)
+        t = np.round(np.arange(0.01, 4.0 + 1e-9, 0.01), 10)
+        names, angles = [], []
+        for k, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
+            excitation = multisine(t, 0.1, seed=k)
+            for side in "LR":
+                names.append(side + joint)
+                angles.append((crouch[side + joint] + excitation).tolist())
+        future = motion.angleInterpolation(names, angles, [t.tolist()] * len(names), True, _async=True)
+        rec = robot_client.sample_memory(memory, robot_client.record_keys(), 0.01, 420)
+        future.value()
+    finally:
+        client.close()
+        server.close()
+    log, _ = robot_client.recording_to_log(rec)
+    path = tmp_path / "log.csv"
+    write_sensor_log_csv(path, log)
+    out = tmp_path / "motor.toml"
+    assert main(["identify", str(path), "--out", str(out)]) == 0
+    print(capsys.readouterr().out)
+    identified = load_config(out)["motor"]
+    for joint, (w, zeta) in KNOWN.items():
+        assert identified[joint]["omega_s"] == pytest.approx(w, rel=0.02), joint
+        assert identified[joint]["zeta"] == pytest.approx(zeta, rel=0.02), joint
