@@ -111,6 +111,13 @@ def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
                     fit, float(rel[0]), float(rel[1]), n)
 
 
+def simulated_response(fit: JointFit, t, command, measured, config: dict) -> np.ndarray:
+    """The identified model's simulated angles (rad) at ``t`` for the logged command (to plot a fit)."""
+    prob = _Problem(np.asarray(t, float), np.asarray(command, float), np.asarray(measured, float),
+                    config["identify"]["substeps"])
+    return prob.predict(fit.omega_s, fit.zeta)
+
+
 def identify_log(log, config: dict, progress=None) -> list[JointFit]:
     """Fit every planar joint's motor from a sensor log (``standup.sensor_log.SensorLog``) that has
     commands: NAO's AnklePitch, KneePitch and HipPitch, command and position averaged over both legs."""

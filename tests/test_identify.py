@@ -75,8 +75,21 @@ def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_p
     write_sensor_log_csv(path, log)
     out = tmp_path / "motor.toml"
     assert main(["identify", str(path), "--out", str(out)]) == 0
+    assert (tmp_path / "motor.fit.png").stat().st_size > 10_000
     print(capsys.readouterr().out)
     identified = load_config(out)["motor"]
     for joint, (w, zeta) in KNOWN.items():
         assert identified[joint]["omega_s"] == pytest.approx(w, rel=0.02), joint
         assert identified[joint]["zeta"] == pytest.approx(zeta, rel=0.02), joint
+
+
+def test_a_log_without_commands_is_bad_input(tmp_path):
+    from standup.model import SagittalModel
+    from standup.sensor_log import SensorLog
+
+    model = SagittalModel()
+    t = np.arange(0.0, 1.0, 0.01)
+    q = np.tile(model.posture("crouch"), (len(t), 1))
+    path = tmp_path / "nocmd.csv"
+    write_sensor_log_csv(path, SensorLog.from_planar(model, t, q))
+    assert main(["identify", str(path)]) == 2

@@ -3,19 +3,22 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from tqdm import tqdm
 
 from standup.config import load_config
-from standup.files import atomic_write_text
-from standup.identify import JOINTS, identify_log, motor_toml
+from standup.files import atomic_write_bytes, atomic_write_text
+from standup.identify import JOINTS, identify_log, motor_toml, simulated_response
 from standup.sensor_log import read_sensor_log
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("identify", help="identify the joints' second-order motor models from a sensor log")
     p.add_argument("log", metavar="LOG.csv", help="sensor log with commanded and measured positions")
-    p.add_argument("--out", metavar="motor.toml", help="write the [motor.<joint>] configuration here (loadable by --config)")
+    p.add_argument("--out", metavar="motor.toml",
+                   help="write the [motor.<joint>] configuration here (loadable by --config), and the fit's plot "
+                        "beside it (<name>.fit.png)")
     p.add_argument("--config", help="TOML overlay of the defaults ([identify] section)")
     p.set_defaults(func=run)
 
@@ -32,5 +35,39 @@ def run(args) -> int:
     text = motor_toml(fits, args.log)
     if args.out:
         atomic_write_text(args.out, text)
-        print(f"wrote {args.out}")
+        plot = Path(args.out).with_suffix(".fit.png")
+        plot_fits(plot, log, fits, config)
+        print(f"wrote {args.out} and {plot}")
+    else:
+        print(text, end="")
     return 0
+
+
+def plot_fits(path: Path, log, fits, config) -> None:
+    """Commanded, measured and simulated angle of each joint, and the simulation error, as a PNG."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    command, measured = log.command(), log.position()
+    fig, axes = plt.subplots(2, len(fits), figsize=(4 * len(fits), 5.5), sharex=True)
+    for k, fit in enumerate(fits):
+        sim = simulated_response(fit, log.t, command[:, k], measured[:, k], config)
+        ax = axes[0, k]
+        ax.plot(log.t, command[:, k], lw=1, label="command")
+        ax.plot(log.t, measured[:, k], ".", ms=2, label="measured")
+        ax.plot(log.t, sim, lw=1, label="model")
+        ax.set_title(f"{fit.joint}: w = {fit.omega_s:.4g} s, zeta = {fit.zeta:.3g} (fit {fit.fit_percent:.1f} %)", fontsize=9)
+        ax.set_ylabel("angle (rad)")
+        axes[1, k].plot(log.t, measured[:, k] - sim, lw=0.8)
+        axes[1, k].set_ylabel("measured - model (rad)")
+        axes[1, k].set_xlabel("t (s)")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    atomic_write_bytes(path, buf.getvalue())
