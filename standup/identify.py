@@ -61,8 +61,14 @@ class JointFit:
     zeta_rel_std: float
     samples: int
 
+    @property
+    def lag_s(self) -> float:
+        """2 zeta w (s): the model's mean delay to a ramp, identifiable even when w and zeta are not
+        separately (an overdamped joint whose fast pole is beyond the sampling rate)."""
+        return 2.0 * self.zeta * self.omega_s
+
     def as_dict(self) -> dict:
-        return dict(self.__dict__)
+        return {**self.__dict__, "lag_s": self.lag_s}
 
 
 class _Problem:

@@ -137,10 +137,12 @@ class Recording:
     values: np.ndarray
 
 
-def sample_memory(memory, keys: list, period_s: float, samples: int, on_first=None, clock=time.perf_counter) -> Recording:
+def sample_memory(memory, keys: list, period_s: float, samples: int, on_first=None, progress=None,
+                  clock=time.perf_counter) -> Recording:
     """Read ``keys`` with one getListData every ``period_s``, ``samples`` times; ``on_first()`` runs
     right after the first read (to start the motion). Deadlines count from the first read's answer; each
-    sample's time is the middle of its call; a late sample is taken at once, never skipped."""
+    sample's time is the middle of its call; a late sample is taken at once, never skipped.
+    ``progress()`` runs after every sample."""
     t = np.empty(samples)
     values = np.empty((samples, len(keys)))
     t0 = None
@@ -157,6 +159,8 @@ def sample_memory(memory, keys: list, period_s: float, samples: int, on_first=No
             if on_first is not None:
                 on_first()
         t[k] = 0.5 * (before + after) - t0
+        if progress is not None:
+            progress()
     return Recording(list(keys), t, values)
 
 
@@ -188,7 +192,7 @@ def recording_to_log(rec: Recording) -> tuple[SensorLog, int]:
     return SensorLog(t, channels, extra), dropped
 
 
-def run_routine(session, plan: SendPlan) -> Recording | None:
+def run_routine(session, plan: SendPlan, progress=None) -> Recording | None:
     """Play the routine (blocking); with record keys, sample them during it. Returns the recording."""
     motion = session.service("ALMotion")
     memory = session.service("ALMemory") if plan.record_keys else None
@@ -204,6 +208,6 @@ def run_routine(session, plan: SendPlan) -> Recording | None:
     start()
     recording = None
     if memory is not None:  # deadlines from the first read, which the robot answers once the motion started
-        recording = sample_memory(memory, plan.record_keys, plan.record_period_s, plan.samples)
+        recording = sample_memory(memory, plan.record_keys, plan.record_period_s, plan.samples, progress=progress)
     started[0].value()
     return recording

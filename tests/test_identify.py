@@ -93,3 +93,15 @@ def test_a_log_without_commands_is_bad_input(tmp_path):
     path = tmp_path / "nocmd.csv"
     write_sensor_log_csv(path, SensorLog.from_planar(model, t, q))
     assert main(["identify", str(path)]) == 2
+
+
+def test_paper_hip_is_flagged_unidentifiable_at_10_ms_but_its_lag_is_recovered():
+    """The paper's hip (w = 0.0021 s, zeta = 4.95) has a 0.2 ms pole that 10 ms samples cannot see:
+    identify must say so through its standard errors, while 2 zeta w (the slow pole) is still right."""
+    rng = np.random.default_rng(0)
+    fine = np.arange(0.0, 4.0, 0.001)
+    u = multisine(fine, 0.1, 1)
+    y = lsim(0.0021, 4.95, fine, u)[::10] + 0.5 + rng.normal(0, 5e-4, len(fine[::10]))
+    fit = fit_joint("hip", fine[::10], 0.5 + u[::10], y, load_config())
+    assert fit.omega_rel_std > 0.1 and fit.zeta_rel_std > 0.1
+    assert fit.lag_s == pytest.approx(2 * 4.95 * 0.0021, rel=0.01)

@@ -112,3 +112,21 @@ def test_send_record_over_qi_records_400_samples_that_analyze_log_reads(model, t
     assert main(["analyze-log", str(log_path), "--out", str(out_dir), "--config", str(lenient)]) == 0
     metrics = json.loads(next(out_dir.glob("*.json")).read_text())
     assert "joints" in json.dumps(metrics)
+
+
+def test_sim_robot_refuses_a_listen_address_that_is_not_tcp():
+    assert main(["sim-robot", "--listen", "127.0.0.1:9559"]) == 2
+
+
+@pytest.mark.slow
+def test_unreachable_robot_is_bad_input_and_nothing_is_recorded(model, tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a port that nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    path = tmp_path / "stock.csv"
+    write_route_csv(path, stock_routine(model))
+    log = tmp_path / "log.csv"
+    assert main(["send", str(path), "--robot", f"tcp://127.0.0.1:{port}", "--record", str(log)]) == 2
+    assert not log.exists()

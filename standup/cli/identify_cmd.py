@@ -28,10 +28,16 @@ def run(args) -> int:
     log = read_sensor_log(args.log)
     with tqdm(total=len(JOINTS), desc="identify", unit="joint", file=sys.stderr, leave=False) as bar:
         fits = identify_log(log, config, progress=lambda _: bar.update())
-    print(f"{'joint':<6} {'omega_s':>10} {'zeta':>8} {'rms rad':>10} {'fit %':>7} {'se w %':>7} {'se zeta %':>9}")
+    print(f"{'joint':<6} {'omega_s':>10} {'zeta':>8} {'2 zeta w s':>10} {'rms rad':>10} {'fit %':>7} {'se w %':>7} "
+          f"{'se zeta %':>9}")
     for f in fits:
-        print(f"{f.joint:<6} {f.omega_s:10.5g} {f.zeta:8.4g} {f.rms_error_rad:10.3g} {f.fit_percent:7.2f} "
+        print(f"{f.joint:<6} {f.omega_s:10.5g} {f.zeta:8.4g} {f.lag_s:10.4g} {f.rms_error_rad:10.3g} {f.fit_percent:7.2f} "
               f"{100 * f.omega_rel_std:7.2g} {100 * f.zeta_rel_std:9.2g}")
+    loose = [f.joint for f in fits if max(f.omega_rel_std, f.zeta_rel_std) > config["identify"]["warn_relative_error"]]
+    if loose:
+        print(f"warning: w and zeta of {', '.join(loose)} are poorly determined by this log (standard error above "
+              f"{100 * config['identify']['warn_relative_error']:g} %); 2 zeta w is still reliable. Excite faster "
+              "motion (robot held in the air) or sample faster.", file=sys.stderr)
     text = motor_toml(fits, args.log)
     if args.out:
         atomic_write_text(args.out, text)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from tqdm import tqdm
+
 from standup import robot_client
 from standup.checks import format_report
 from standup.cli.check_cmd import load_and_check
@@ -39,7 +41,9 @@ def run(args) -> int:
         print(f"connected to {address}; going to {plan.posture}", file=sys.stderr)
         robot_client.go_to_start(session, plan, c["start_tolerance_rad"])
         print(f"playing {route.duration_s:.3f} s routine", file=sys.stderr)
-        recording = robot_client.run_routine(session, plan)
+        with tqdm(total=plan.samples if plan.record_keys else None, desc="recording" if plan.record_keys else "playing",
+                  unit="sample", file=sys.stderr, leave=False, disable=not plan.record_keys) as bar:
+            recording = robot_client.run_routine(session, plan, progress=bar.update)
     finally:
         session.close()
     if recording is not None:
