@@ -141,17 +141,20 @@ def sample_memory(memory, keys: list, period_s: float, samples: int, on_first=No
                   clock=time.perf_counter) -> Recording:
     """Read ``keys`` with one getListData every ``period_s``, ``samples`` times; ``on_first()`` runs
     right after the first read (to start the motion). Deadlines count from the first read's answer; each
-    sample's time is the middle of its call; a late sample is taken at once, never skipped.
+    sample's time is the middle of its call; a late sample is taken as soon as a quarter period has
+    passed since the previous read, never skipped.
     ``progress()`` runs after every sample."""
     t = np.empty(samples)
     values = np.empty((samples, len(keys)))
     t0 = None
+    last = -np.inf
     for k in range(samples):
         if t0 is not None:
-            wait = t0 + k * period_s - clock()
+            # Catch up after a stall, but keep reads a quarter period apart (distinct robot cycles).
+            wait = max(t0 + k * period_s, last + 0.25 * period_s) - clock()
             if wait > 0:
                 time.sleep(wait)
-        before = clock()
+        before = last = clock()
         values[k] = memory.getListData(keys)
         after = clock()
         if t0 is None:  # the first read may wait for the robot; the schedule starts when it answers

@@ -94,8 +94,8 @@ def test_send_record_over_qi_records_400_samples_that_analyze_log_reads(model, t
     assert all(len(k) == len(route.t) - 1 for k in received[1][2])
 
     log = read_sensor_log(log_path)
-    dropped = int(out.split("repeated sample")[0].split(",")[-1]) if "repeated sample" in out else 0
-    assert len(log.t) == 400 - dropped and dropped <= 4
+    assert "recorded 400 samples" in out and "repeated sample" not in out
+    assert len(log.t) == 400
     assert 3.95 <= log.t[-1] <= 4.05
     # The robot ended where the route ends: NAO's Stand (legs averaged, NAO angles).
     stand = model.posture_extras["naoqi"]["stand"]
