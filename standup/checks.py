@@ -69,7 +69,7 @@ def step_velocities(t: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.vstack([v[:1], v])
 
 
-def _worst(slack: np.ndarray, t: np.ndarray, joint_names) -> tuple[int, int | None]:
+def _worst(slack: np.ndarray) -> tuple[int, int | None]:
     """(sample, joint index) of the least slack in a (N,) or (N, 3) array."""
     if slack.ndim == 1:
         return int(np.argmin(slack)), None
@@ -79,7 +79,7 @@ def _worst(slack: np.ndarray, t: np.ndarray, joint_names) -> tuple[int, int | No
 
 def _result(name, slack, values, limits, t, joint_names, unit, what) -> CheckResult:
     """Build a result from per-sample slack (>= 0 passes), the checked values and their limits."""
-    i, j = _worst(slack, t, joint_names)
+    i, j = _worst(slack)
     pick = (lambda a: a[i]) if slack.ndim == 1 else (lambda a: a[i, j])
     s, v, lim = float(pick(slack)), float(pick(values)), float(pick(limits))
     joint = None if j is None else joint_names[j]
@@ -91,17 +91,20 @@ def _result(name, slack, values, limits, t, joint_names, unit, what) -> CheckRes
 
 
 def position_bounds(model, config: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Allowed joint range (rad): the URDF limits moved ``joint_limit_margin_rad`` inwards, widened
-    where needed to hold the model's own postures (Crouch, Stand) plus ``posture_tolerance_rad``.
+    """Allowed joint range (rad).
 
-    NAO's Stand knee sits 1.5e-8 rad below its lower limit and Crouch's knee 2.6 mrad from its
-    upper: without the widening the robot's own postures would fail the check."""
+    The URDF limits moved ``joint_limit_margin_rad`` inwards, widened where needed to hold the
+    model's own postures (Crouch, Stand) plus ``posture_tolerance_rad``, but never more than
+    ``limit_tolerance_rad`` beyond the URDF limits themselves. NAO's Stand knee sits 1.5e-8 rad
+    below its lower limit and Crouch's knee 2.6 mrad from its upper: without the widening the
+    robot's own postures would fail the check."""
     c = config["checks"]
-    lower = model.limits.lower + c["joint_limit_margin_rad"]
-    upper = model.limits.upper - c["joint_limit_margin_rad"]
+    lim = model.limits
     postures = np.array(list(model.postures.values()))
-    tol = c["posture_tolerance_rad"]
-    return np.minimum(lower, postures.min(axis=0) - tol), np.maximum(upper, postures.max(axis=0) + tol)
+    lower = np.minimum(lim.lower + c["joint_limit_margin_rad"], postures.min(axis=0) - c["posture_tolerance_rad"])
+    upper = np.maximum(lim.upper - c["joint_limit_margin_rad"], postures.max(axis=0) + c["posture_tolerance_rad"])
+    return (np.maximum(lower, lim.lower - c["limit_tolerance_rad"]),
+            np.minimum(upper, lim.upper + c["limit_tolerance_rad"]))
 
 
 def check_route(route: Route, model, config: dict) -> CheckReport:

@@ -42,8 +42,11 @@ def test_nao_postures_sit_at_their_limits_and_the_tolerance_admits_exactly_them(
     assert stand[1] < model.limits.lower[1] and model.limits.lower[1] - stand[1] < 1e-7
     assert 0 < model.limits.upper[1] - crouch[1] < config["checks"]["joint_limit_margin_rad"]
     assert lo[1] <= stand[1] and hi[1] >= crouch[1]
-    tol = config["checks"]["posture_tolerance_rad"]
-    assert lo[1] == pytest.approx(stand[1] - tol) and hi[1] == pytest.approx(crouch[1] + tol)
+    c = config["checks"]
+    # Crouch's knee may be exceeded by the posture tolerance; Stand's knee is capped by the URDF limit.
+    assert hi[1] == pytest.approx(crouch[1] + c["posture_tolerance_rad"])
+    assert lo[1] == pytest.approx(model.limits.lower[1] - c["limit_tolerance_rad"])
+    assert hi[1] < model.limits.upper[1]
     # Elsewhere the margin applies: the hip's range is the URDF's less the margin.
     m = config["checks"]["joint_limit_margin_rad"]
     assert lo[2] == pytest.approx(model.limits.lower[2] + m) and hi[2] == pytest.approx(model.limits.upper[2] - m)
