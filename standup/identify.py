@@ -7,6 +7,8 @@ minimises the simulation error over (log w, log zeta), started from the best poi
 grid. The command between log samples is the shape-preserving cubic (PCHIP) through the logged
 commands, evaluated on a fine uniform grid (``[identify] substeps`` per median log step), over
 which the model is integrated exactly for a piecewise-linear input (modal form, first-order hold).
+After a gap in the log (a step longer than ``gap_factor`` x the median) the command is unknown,
+so the samples within ``gap_settle_s`` after it, while the model forgets it, are not fitted.
 """
 
 from __future__ import annotations
@@ -59,7 +61,9 @@ class JointFit:
     fit_percent: float  # 100 (1 - |y - y_sim| / |y - mean y|), as in system identification tools
     omega_rel_std: float  # standard error of w / w, from the Jacobian at the optimum
     zeta_rel_std: float
-    samples: int
+    samples: int  # samples in the fit
+    gaps: int = 0  # time steps longer than [identify] gap_factor x the median step
+    excluded: int = 0  # samples left out after those gaps (gap_settle_s)
 
     @property
     def lag_s(self) -> float:
@@ -74,27 +78,35 @@ class JointFit:
 class _Problem:
     """The data of one joint prepared for simulation at log times."""
 
-    def __init__(self, t, command, measured, substeps: int):
+    def __init__(self, t, command, measured, config: dict):
+        c = config["identify"]
         steps = np.diff(t)
-        h = float(np.median(steps)) / substeps
+        median = float(np.median(steps))
+        h = median / c["substeps"]
         self.t_fine = np.arange(t[0], t[-1] + 0.5 * h, h)
         self.u_fine = PchipInterpolator(t, command)(np.minimum(self.t_fine, t[-1]))
         self.t, self.y = t, measured
         self.y0 = float(measured[0])
+        # The command inside a gap is unknown: leave the samples while the model forgets it out of the fit.
+        gap_ends = t[1:][steps > c["gap_factor"] * median]
+        self.used = np.ones(len(t), bool)
+        for end in gap_ends:
+            self.used &= ~((t >= end) & (t < end + c["gap_settle_s"]))
+        self.gaps = len(gap_ends)
 
     def predict(self, omega_s, zeta) -> np.ndarray:
         y = simulate(omega_s, zeta, self.t_fine, self.u_fine, self.y0)
         return np.interp(self.t, self.t_fine, y)
 
     def residual(self, p) -> np.ndarray:
-        return self.predict(np.exp(p[0]), np.exp(p[1])) - self.y
+        return (self.predict(np.exp(p[0]), np.exp(p[1])) - self.y)[self.used]
 
 
 def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
     """Identify (w, zeta) of one joint from commanded and measured angles (rad) at times ``t`` (s)."""
     c = config["identify"]
     t, command, measured = (np.asarray(a, float) for a in (t, command, measured))
-    prob = _Problem(t, command, measured, c["substeps"])
+    prob = _Problem(t, command, measured, config)
     lo = np.log([c["omega_min_s"], c["zeta_min"]])
     hi = np.log([c["omega_max_s"], c["zeta_max"]])
     grid_w = np.linspace(lo[0], hi[0], c["grid_points"])
@@ -111,16 +123,16 @@ def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
         rel = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     except np.linalg.LinAlgError:
         rel = np.array([np.inf, np.inf])
-    spread = float(np.linalg.norm(measured - measured.mean()))
+    used = measured[prob.used]
+    spread = float(np.linalg.norm(used - used.mean()))
     fit = 100.0 * (1.0 - float(np.linalg.norm(r)) / spread) if spread > 0 else float("nan")
     return JointFit(joint, float(np.exp(sol.x[0])), float(np.exp(sol.x[1])), float(np.sqrt(np.mean(r**2))),
-                    fit, float(rel[0]), float(rel[1]), n)
+                    fit, float(rel[0]), float(rel[1]), n, prob.gaps, int(len(t) - n))
 
 
 def simulated_response(fit: JointFit, t, command, measured, config: dict) -> np.ndarray:
     """The identified model's simulated angles (rad) at ``t`` for the logged command (to plot a fit)."""
-    prob = _Problem(np.asarray(t, float), np.asarray(command, float), np.asarray(measured, float),
-                    config["identify"]["substeps"])
+    prob = _Problem(np.asarray(t, float), np.asarray(command, float), np.asarray(measured, float), config)
     return prob.predict(fit.omega_s, fit.zeta)
 
 
@@ -147,7 +159,8 @@ def motor_toml(fits: list[JointFit], source: str = "") -> str:
              "# Output-error PEM of G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1); w in s (a time constant).", "",
              "[motor]"]
     for f in fits:
-        lines += ["", f"# fit {f.fit_percent:.2f} %, RMS error {f.rms_error_rad:.3g} rad over {f.samples} samples; "
+        lines += ["", f"# fit {f.fit_percent:.2f} %, RMS error {f.rms_error_rad:.3g} rad over {f.samples} samples "
+                      f"({f.excluded} left out after {f.gaps} gap(s)); "
                       f"standard error w {100 * f.omega_rel_std:.2g} %, zeta {100 * f.zeta_rel_std:.2g} %",
                   f"[motor.{f.joint}]", f"omega_s = {f.omega_s!r}", f"zeta = {f.zeta!r}"]
     return "\n".join(lines) + "\n"

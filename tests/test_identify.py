@@ -47,7 +47,7 @@ KNOWN = {"ankle": (0.0098, 1.4), "knee": (0.0097, 0.9), "hip": (0.02, 1.5)}
 @pytest.mark.slow
 def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_path, capsys):
     """The simulated robot, held in the air, follows a multisine excitation of its leg pitch joints
-    around Crouch; its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
+    around Crouch (6 s, 0.15 rad); its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
     overrides = {"motor": {j: {"omega_s": w, "zeta": z} for j, (w, z) in KNOWN.items()},
                  "sim_robot": {"position_noise_rad": 5e-4, "noise_seed": 7}}
     robot, server, url, client = start_sim(overrides)
@@ -57,15 +57,15 @@ def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_p
         crouch = nao_posture(robot.model, "crouch")
         motion, memory = client.service("ALMotion"), client.service("ALMemory")
         motion.setStiffnesses("Body", 1.0)
-        t = np.round(np.arange(0.01, 4.0 + 1e-9, 0.01), 10)
+        t = np.round(np.arange(0.01, 6.0 + 1e-9, 0.01), 10)
         names, angles = [], []
         for k, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
-            excitation = multisine(t, 0.1, seed=k)
+            excitation = multisine(t, 0.15, seed=k)
             for side in "LR":
                 names.append(side + joint)
                 angles.append((crouch[side + joint] + excitation).tolist())
         future = motion.angleInterpolation(names, angles, [t.tolist()] * len(names), True, _async=True)
-        rec = robot_client.sample_memory(memory, robot_client.record_keys(), 0.01, 420)
+        rec = robot_client.sample_memory(memory, robot_client.record_keys(), 0.01, 620)
         future.value()
     finally:
         client.close()

@@ -33,6 +33,9 @@ def run(args) -> int:
     for f in fits:
         print(f"{f.joint:<6} {f.omega_s:10.5g} {f.zeta:8.4g} {f.lag_s:10.4g} {f.rms_error_rad:10.3g} {f.fit_percent:7.2f} "
               f"{100 * f.omega_rel_std:7.2g} {100 * f.zeta_rel_std:9.2g}")
+    if fits and fits[0].gaps:
+        print(f"{fits[0].gaps} gap(s) in the log: {fits[0].excluded} sample(s) after them left out of the fit",
+              file=sys.stderr)
     loose = [f.joint for f in fits if max(f.omega_rel_std, f.zeta_rel_std) > config["identify"]["warn_relative_error"]]
     if loose:
         print(f"warning: w and zeta of {', '.join(loose)} are poorly determined by this log (standard error above "
