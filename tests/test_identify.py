@@ -105,3 +105,19 @@ def test_paper_hip_is_flagged_unidentifiable_at_10_ms_but_its_lag_is_recovered()
     fit = fit_joint("hip", fine[::10], 0.5 + u[::10], y, load_config())
     assert fit.omega_rel_std > 0.1 and fit.zeta_rel_std > 0.1
     assert fit.lag_s == pytest.approx(2 * 4.95 * 0.0021, rel=0.01)
+
+
+def test_a_gap_in_the_log_does_not_bias_the_fit():
+    rng = np.random.default_rng(5)
+    fine = np.arange(0.0, 4.0, 0.001)
+    u = multisine(fine, 0.3, 2)
+    y = lsim(0.03, 0.7, fine, u) + 0.5
+    keep = np.ones(len(fine), bool)
+    keep[1800:2200] = False  # 0.4 s of the log lost while the command kept moving
+    sampled = keep.copy()
+    sampled[np.arange(len(fine)) % 10 != 0] = False
+    t = fine[sampled]
+    noisy = y[sampled] + rng.normal(0, 5e-4, sampled.sum())
+    fit = fit_joint("knee", t, 0.5 + u[sampled], noisy, load_config())
+    assert fit.gaps == 1 and fit.excluded == int(round(load_config()["identify"]["gap_settle_s"] / 0.01))
+    assert fit.omega_s == pytest.approx(0.03, rel=0.01) and fit.zeta == pytest.approx(0.7, rel=0.01)
