@@ -97,17 +97,25 @@ def describe_plan(plan: SendPlan) -> str:
 
 
 def connect(address: str, timeout_s: float):
-    """A qi session connected to ``address`` (InputError if it cannot be reached)."""
+    """A qi session connected to ``address`` (InputError if it cannot be reached).
+
+    A plain TCP probe comes first, so an absent robot is reported without creating a qi session
+    (a qi session whose connection failed can crash the process when it is destroyed)."""
+    import socket
+
     import qi
 
-    session = qi.Session()
-    future = session.connect(address, _async=True)
+    m = _ADDRESS.match(address)
+    host = m["host"].strip("[]")
     try:
-        future.value(int(timeout_s * 1000))
+        socket.create_connection((host, int(m["port"])), timeout=timeout_s).close()
+    except OSError as exc:
+        raise InputError(address, f"cannot connect to the robot ({exc.strerror or exc})") from None
+    session = qi.Session()
+    try:
+        session.connect(address)
     except RuntimeError as exc:
-        raise InputError(address, f"cannot connect to the robot ({str(exc).splitlines()[0]})") from None
-    if not session.isConnected():
-        raise InputError(address, f"cannot connect to the robot within {timeout_s} s")
+        raise InputError(address, f"cannot connect to the robot over qi ({str(exc).splitlines()[0]})") from None
     return session
 
 

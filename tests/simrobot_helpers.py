@@ -1,53 +1,77 @@
-"""Test helpers: a simulated NAO served over qi on loopback, in this process or as `standup sim-robot`."""
+"""Test helpers: the simulated NAO (`standup sim-robot`) in a subprocess on loopback, and qi clients.
 
+The robot runs in its own process, as it would on the network: this process only holds client
+sessions (few, long-lived), and every qi proxy is dropped before its session closes.
+"""
+
+import contextlib
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 
-from standup.config import load_config, overlay
-from standup.electrical import DCMotorModel
-from standup.model import SagittalModel
-from standup.sim_robot import SimulatedNao, serve
+
+@contextlib.contextmanager
+def sim_robot_running(workdir, config_text=None):
+    """Run `standup sim-robot --listen tcp://127.0.0.1:0` (with ``config_text`` as --config); yield its URL.
+    Its output goes to a file (a pipe nobody reads could fill up and block it)."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    cmd = [sys.executable, "-m", "standup", "sim-robot", "--listen", "tcp://127.0.0.1:0"]
+    if config_text:
+        (workdir / "sim.toml").write_text(config_text)
+        cmd += ["--config", str(workdir / "sim.toml")]
+    out_path = workdir / "sim-robot.out"
+    with open(out_path, "w") as out:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True, env=os.environ.copy())
+    try:
+        url = None
+        deadline = time.monotonic() + 60
+        while url is None and proc.poll() is None and time.monotonic() < deadline:
+            for line in out_path.read_text().splitlines():
+                if "listening on tcp://" in line:
+                    url = line.split("listening on ")[1].split()[0]
+            time.sleep(0.05)
+        assert url, out_path.read_text()
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
 
 
-def start_sim(overrides=None):
-    """(robot, qi server session, url, client session) of an in-process simulated NAO."""
+@contextlib.contextmanager
+def qi_client(url):
+    """A qi session connected to ``url``, closed afterwards."""
     import qi
 
-    config = overlay(load_config(), overrides or {})
-    robot = SimulatedNao(SagittalModel(), config, DCMotorModel.from_config(config))
-    server, url = serve(robot, "tcp://127.0.0.1:0")
-    client = qi.Session()
-    client.connect(url)
-    return robot, server, url, client
+    session = qi.Session()
+    session.connect(url)
+    try:
+        yield session
+    finally:
+        session.close()
 
 
-@pytest.fixture
-def sim_robot():
-    """(url, client session) of a fresh in-process simulated NAO."""
-    robot, server, url, client = start_sim()
-    yield url, client
-    client.close()
-    server.close()
+def received(session) -> list:
+    """Every motion the simulated robot received so far: [[call, names, angles, times], ...]."""
+    return session.service("ALMotion").simReceived()
+
+
+@pytest.fixture(scope="module")
+def shared_sim_robot(tmp_path_factory):
+    """(url, client session) of one simulated NAO shared by a test module (compare `received`
+    before and after to see what one test sent)."""
+    with sim_robot_running(tmp_path_factory.mktemp("sim")) as url, qi_client(url) as session:
+        yield url, session
 
 
 @pytest.fixture
 def sim_robot_process(tmp_path):
-    """(url, process) of `standup sim-robot --listen tcp://127.0.0.1:0` in a subprocess."""
-    proc = subprocess.Popen([sys.executable, "-m", "standup", "sim-robot", "--listen", "tcp://127.0.0.1:0"],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, env=os.environ.copy())
-    line = ""
-    for _ in range(50):  # qi's own log lines come first
-        line = proc.stdout.readline()
-        if "listening on tcp://" in line or not line:
-            break
-    assert "listening on tcp://" in line, line
-    url = line.split("listening on ")[1].split()[0]
-    yield url, proc
-    proc.terminate()
-    try:
-        proc.wait(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
+    """URL of a fresh simulated NAO for one test."""
+    with sim_robot_running(tmp_path / "sim") as url:
+        yield url

@@ -8,8 +8,10 @@ from standup.cli import main
 from standup.config import load_config
 from standup.identify import fit_joint, simulate
 from standup import robot_client
+from standup.model import SagittalModel
+from standup.naoqi_joints import nao_leg_angles
 from standup.sensor_log import write_sensor_log_csv
-from simrobot_helpers import start_sim
+from simrobot_helpers import qi_client, sim_robot_running
 
 
 def lsim(w, zeta, t, u):
@@ -47,29 +49,25 @@ KNOWN = {"ankle": (0.0098, 1.4), "knee": (0.0097, 0.9), "hip": (0.02, 1.5)}
 @pytest.mark.slow
 def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_path, capsys):
     """The simulated robot, held in the air, follows a multisine excitation of its leg pitch joints
-    around Crouch (6 s, 0.15 rad); its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
-    overrides = {"motor": {j: {"omega_s": w, "zeta": z} for j, (w, z) in KNOWN.items()},
-                 "sim_robot": {"position_noise_rad": 5e-4, "noise_seed": 7}}
-    robot, server, url, client = start_sim(overrides)
-    try:
-        from standup.sim_robot import nao_posture
-
-        crouch = nao_posture(robot.model, "crouch")
-        motion, memory = client.service("ALMotion"), client.service("ALMemory")
+    around Crouch (6 s, 0.2 rad); its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
+    config = "".join(f"[motor.{j}]\nomega_s = {w}\nzeta = {z}\n" for j, (w, z) in KNOWN.items())
+    config += "[sim_robot]\nposition_noise_rad = 5e-4\nnoise_seed = 7\n"
+    model = SagittalModel()
+    crouch = nao_leg_angles(model, model.posture("crouch"))
+    t = np.round(np.arange(0.01, 6.0 + 1e-9, 0.01), 10)
+    names, angles = [], []
+    for k, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
+        excitation = multisine(t, 0.2, seed=k)
+        for side in "LR":
+            names.append(side + joint)
+            angles.append((float(crouch[side + joint]) + excitation).tolist())
+    with sim_robot_running(tmp_path / "sim", config) as url, qi_client(url) as session:
+        motion, memory = session.service("ALMotion"), session.service("ALMemory")
         motion.setStiffnesses("Body", 1.0)
-        t = np.round(np.arange(0.01, 6.0 + 1e-9, 0.01), 10)
-        names, angles = [], []
-        for k, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
-            excitation = multisine(t, 0.15, seed=k)
-            for side in "LR":
-                names.append(side + joint)
-                angles.append((crouch[side + joint] + excitation).tolist())
         future = motion.angleInterpolation(names, angles, [t.tolist()] * len(names), True, _async=True)
         rec = robot_client.sample_memory(memory, robot_client.record_keys(), 0.01, 620)
         future.value()
-    finally:
-        client.close()
-        server.close()
+        del motion, memory, future  # qi proxies go before their session closes
     log, _ = robot_client.recording_to_log(rec)
     path = tmp_path / "log.csv"
     write_sensor_log_csv(path, log)

@@ -11,7 +11,7 @@ from standup.cli import main
 from standup.model import SagittalModel
 from standup.route import write_route_csv
 from standup.routines import stock_routine
-from simrobot_helpers import sim_robot  # noqa: F401  (fixture)
+from simrobot_helpers import qi_client, received, sim_robot_process  # noqa: F401  (fixture)
 
 
 @pytest.fixture(scope="module")
@@ -98,8 +98,8 @@ def ALProxy(name, ip, port):
 
 
 @pytest.mark.slow
-def test_python_script_plays_the_routine_on_the_simulated_robot(model, tmp_path, sim_robot):
-    url, session = sim_robot
+def test_python_script_plays_the_routine_on_the_simulated_robot(model, tmp_path, sim_robot_process):
+    url = sim_robot_process
     path = tmp_path / "stand.csv"
     write_route_csv(path, stock_routine(model, duration_s=1.5))
     out = tmp_path / "stand.py"
@@ -109,13 +109,13 @@ def test_python_script_plays_the_routine_on_the_simulated_robot(model, tmp_path,
     run = subprocess.run([sys.executable, str(out), host, port], cwd=tmp_path, capture_output=True, text=True,
                          timeout=120, env={"PYTHONPATH": str(tmp_path), "PATH": ""})
     assert run.returncode == 0, run.stderr
-    received = session.service("ALMotion").simReceived()
-    calls = [r[0] for r in received]
-    assert calls == ["goToPosture Crouch", "angleInterpolation"]
+    with qi_client(url) as session:
+        got = received(session)
+        stand = session.service("ALMotion").getAngles(["LKneePitch", "LHipPitch"], True)
+    assert [r[0] for r in got] == ["goToPosture Crouch", "angleInterpolation"]
     ns = {}
     exec(compile(out.read_text().replace("from naoqi import ALProxy", "ALProxy = None"), "x", "exec"), ns)
-    assert received[1][1] == ns["NAMES"]
-    assert np.allclose(received[1][2], ns["ANGLE_LISTS"])
-    stand = session.service("ALMotion").getAngles(["LKneePitch", "LHipPitch"], True)
+    assert got[1][1] == ns["NAMES"]
+    assert np.allclose(got[1][2], ns["ANGLE_LISTS"])
     assert stand == pytest.approx([model.posture_extras["naoqi"]["stand"]["KneePitch"],
                                    model.posture_extras["naoqi"]["stand"]["HipPitch"]], abs=2e-3)

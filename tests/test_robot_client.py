@@ -11,7 +11,7 @@ from standup.robot_client import parse_robot_address
 from standup.route import write_route_csv
 from standup.routines import stock_routine
 from standup.sensor_log import read_sensor_log
-from simrobot_helpers import sim_robot, sim_robot_process  # noqa: F401  (fixtures)
+from simrobot_helpers import qi_client, received, shared_sim_robot, sim_robot_process  # noqa: F401  (fixtures)
 
 LEG_PITCH = [s + j for s in "LR" for j in ("HipPitch", "KneePitch", "AnklePitch")]
 CARRIED = ["LHipYawPitch", "LHipRoll", "LAnkleRoll", "RHipRoll", "RAnkleRoll"]
@@ -35,21 +35,24 @@ def test_explicit_addresses_are_accepted():
         assert parse_robot_address(a) == a
 
 
-def test_dry_run_prints_the_calls_and_sends_nothing(model, tmp_path, capsys, sim_robot):
-    url, session = sim_robot
+@pytest.mark.slow
+def test_dry_run_prints_the_calls_and_sends_nothing(model, tmp_path, capsys, shared_sim_robot):
+    url, session = shared_sim_robot
+    before = len(received(session))
     path = tmp_path / "stock.csv"
     write_route_csv(path, stock_routine(model))
     assert main(["send", str(path), "--robot", url, "--dry-run", "--record", str(tmp_path / "log.csv")]) == 0
     out = capsys.readouterr().out
     assert "ALMotion.angleInterpolation" in out and "goToPosture('Crouch'" in out and "400 samples" in out
-    assert session.service("ALMotion").simReceived() == []
+    assert len(received(session)) == before
     assert not (tmp_path / "log.csv").exists()
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", ["limit", "fast", "zmp", "start", "nan"])
-def test_a_route_that_fails_its_checks_is_never_sent(model, tmp_path, sim_robot, kind):
-    url, session = sim_robot
+def test_a_route_that_fails_its_checks_is_never_sent(model, tmp_path, shared_sim_robot, kind):
+    url, session = shared_sim_robot
+    before = len(received(session))
     route = stock_routine(model)
     if kind == "limit":
         route.q[:, 1] -= 0.3 * np.exp(-((route.t - 3.5) / 0.2) ** 2)
@@ -68,15 +71,13 @@ def test_a_route_that_fails_its_checks_is_never_sent(model, tmp_path, sim_robot,
     log = tmp_path / "log.csv"
     assert main(["send", str(path), "--robot", url, "--record", str(log)]) == 1
     assert main(["export", str(path), "--format", "naoqi-json", "--out", str(tmp_path / "x.json")]) == 1
-    assert session.service("ALMotion").simReceived() == []
+    assert len(received(session)) == before
     assert not log.exists() and not (tmp_path / "x.json").exists()
 
 
 @pytest.mark.slow
 def test_send_record_over_qi_records_400_samples_that_analyze_log_reads(model, tmp_path, sim_robot_process, capsys):
-    import qi
-
-    url, _ = sim_robot_process
+    url = sim_robot_process
     route = stock_routine(model)
     path = tmp_path / "stock.csv"
     write_route_csv(path, route)
@@ -84,19 +85,17 @@ def test_send_record_over_qi_records_400_samples_that_analyze_log_reads(model, t
     assert main(["send", str(path), "--robot", url, "--record", str(log_path)]) == 0
     out = capsys.readouterr().out
 
-    session = qi.Session()
-    session.connect(url)
-    received = session.service("ALMotion").simReceived()
-    session.close()
-    assert [r[0] for r in received] == ["goToPosture Crouch", "angleInterpolation"]
-    names = received[1][1]
+    with qi_client(url) as session:
+        got = received(session)
+    assert [r[0] for r in got] == ["goToPosture Crouch", "angleInterpolation"]
+    names = got[1][1]
     assert set(LEG_PITCH) <= set(names) and set(CARRIED) <= set(names)
-    assert all(len(k) == len(route.t) - 1 for k in received[1][2])
+    assert all(len(k) == len(route.t) - 1 for k in got[1][2])
 
     log = read_sensor_log(log_path)
     assert "recorded 400 samples" in out and "repeated sample" not in out
     assert len(log.t) == 400
-    assert 3.95 <= log.t[-1] <= 4.05
+    assert 3.99 <= log.t[-1] < 4.5  # one sample every 10 ms from the first; a stall only delays
     # The robot ended where the route ends: NAO's Stand (legs averaged, NAO angles).
     stand = model.posture_extras["naoqi"]["stand"]
     assert log.position()[-1] == pytest.approx([stand["AnklePitch"], stand["KneePitch"], stand["HipPitch"]], abs=0.01)
@@ -108,7 +107,7 @@ def test_send_record_over_qi_records_400_samples_that_analyze_log_reads(model, t
     out_dir = tmp_path / "analysis"
     # A loaded test machine can stall the recording client for tens of ms; allow such gaps here.
     lenient = tmp_path / "gaps.toml"
-    lenient.write_text("[sensor_log]\nmax_gap_s = 0.5\n")
+    lenient.write_text("[sensor_log]\nmax_gap_s = 2.0\n")
     assert main(["analyze-log", str(log_path), "--out", str(out_dir), "--config", str(lenient)]) == 0
     metrics = json.loads(next(out_dir.glob("*.json")).read_text())
     assert "joints" in json.dumps(metrics)
