@@ -17,6 +17,8 @@ COMMANDS = [
     "sim_robot_cmd",
     "identify_cmd",
     "learn_cmd",
+    "calibrate_cmd",
+    "best_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
     "reproduce_cmd",
