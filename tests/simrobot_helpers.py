@@ -6,11 +6,22 @@ sessions (few, long-lived), and every qi proxy is dropped before its session clo
 
 import contextlib
 import os
+import signal
 import subprocess
 import sys
 import time
 
 import pytest
+
+
+def _die_with_parent():
+    """In the child: get SIGTERM when the test process dies (Linux), so no robot outlives a crash."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 @contextlib.contextmanager
@@ -24,7 +35,8 @@ def sim_robot_running(workdir, config_text=None):
         cmd += ["--config", str(workdir / "sim.toml")]
     out_path = workdir / "sim-robot.out"
     with open(out_path, "w") as out:
-        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True, env=os.environ.copy())
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, text=True, env=os.environ.copy(),
+                                preexec_fn=_die_with_parent)
     try:
         url = None
         deadline = time.monotonic() + 60
