@@ -15,10 +15,15 @@ COMMANDS = [
     "learn_cmd",
     "calibrate_cmd",
     "best_cmd",
+    "reproduce_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
-    "reproduce_cmd",
+    "check_cmd",
     "preview_cmd",
+    "export_cmd",
+    "send_cmd",
+    "sim_robot_cmd",
+    "identify_cmd",
 ]
 
 
