@@ -13,7 +13,9 @@ from standup.exceptions import InputError
 #: Dotted keys whose values may take either sign (all other numbers keep their default's sign).
 SIGNED_KEYS: set[str] = set()
 #: Dotted keys that take one of a fixed set of strings.
-CHOICES: dict[str, tuple[str, ...]] = {}
+CHOICES: dict[str, tuple[str, ...]] = {
+    "optimal.objective": ("lost-energy", "electrical"),
+}
 
 
 def default_config() -> dict[str, Any]:

@@ -11,6 +11,7 @@ from standup.exceptions import CheckFailed, InputError
 #: Sub-command modules (in standup.cli); each defines ``add_parser(subparsers)`` that sets ``func``.
 COMMANDS = [
     "model_cmd",
+    "optimal_cmd",
 ]
 
 

@@ -1,0 +1,98 @@
+"""``standup optimal``: the energy-optimal Crouch-to-Stand route, its solver log, and a summary."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+
+from standup.config import CHOICES, config_to_toml, load_config
+from standup.exceptions import CheckFailed
+from standup.files import atomic_write_json, atomic_write_text, prepare_out_dir
+from standup.model import SagittalModel
+from standup.optimal import optimal_route, stock_trajectory, summarize
+from standup.route import write_route_csv
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("optimal", help="compute the energy-optimal Crouch-to-Stand route (IPOPT on the Pinocchio model)")
+    p.add_argument("--duration", type=float, default=None, help="duration in s (default: [optimal] duration_s, 4)")
+    p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
+    p.add_argument("--config", help="a TOML file overlaying the defaults")
+    p.add_argument("--objective", choices=CHOICES["optimal.objective"], default=None,
+                   help="what to minimise (default: [optimal] objective, lost-energy = Eq. 8)")
+    p.add_argument("--out", required=True, help="output directory (route.csv, convergence.csv, ipopt.log, summary.json)")
+    p.add_argument("--force", action="store_true", help="overwrite an earlier run in --out")
+    p.set_defaults(func=run)
+
+
+def convergence_csv(iterations: list[dict]) -> str:
+    """The solver's per-iteration log as CSV text."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["iteration", "cost", "constraint_violation", "dual_infeasibility"])
+    for it in iterations:
+        writer.writerow([it["iteration"], repr(it["cost"]), repr(it["constraint_violation"]), repr(it["dual_infeasibility"])])
+    return buf.getvalue()
+
+
+def plot(path, result, stock, stock_tau) -> None:
+    """Joint angles, torques and ZMP of the optimum against the stock routine (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    traj = result.trajectory
+    fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    for j, name in enumerate(("ankle", "knee", "hip")):
+        line, = axes[0].plot(traj.t, traj.q[:, j], label=f"{name} optimal")
+        axes[0].plot(stock.t, stock.q[:, j], "--", color=line.get_color(), label=f"{name} stock")
+        axes[1].plot(traj.t, result.torques[:, j], color=line.get_color(), label=f"{name} optimal")
+        axes[1].plot(stock.t, stock_tau[:, j], "--", color=line.get_color(), label=f"{name} stock")
+    axes[0].set_ylabel("angle (rad)")
+    axes[1].set_ylabel("torque (N m)")
+    axes[2].plot(traj.t, result.zmp_x * 1000, label="ZMP optimal")
+    axes[2].axhline(result.bounds.zmp_lo * 1000, color="grey", lw=0.8, label="sole - margin")
+    axes[2].axhline(result.bounds.zmp_hi * 1000, color="grey", lw=0.8)
+    axes[2].set_ylabel("ZMP x (mm)")
+    axes[2].set_xlabel("t (s)")
+    for ax in axes:
+        ax.legend(fontsize=7, ncol=3)
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"Optimal Crouch-to-Stand ({result.objective}), {traj.t[-1]:.2f} s")
+    fig.tight_layout()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)
+    plt.close(fig)
+    from standup.files import atomic_write_bytes
+
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def run(args) -> int:
+    config = load_config(args.config)
+    model = SagittalModel(args.urdf)
+    out = prepare_out_dir(args.out, args.force)
+    atomic_write_text(out / "config.toml", config_to_toml(config))
+    result = optimal_route(model, config, duration_s=args.duration, objective=args.objective,
+                           log_path=out / "ipopt.log", progress=True)
+    atomic_write_text(out / "convergence.csv", convergence_csv(result.iterations))
+    stock = stock_trajectory(model, result.trajectory.t, result.trajectory.t[-1])
+    stock_tau = np.array([model.rnea(q, v, a) for q, v, a in zip(stock.q, stock.qd, stock.qdd)])
+    summary = summarize(result, model, stock_tau, urdf=str(model.urdf_path))
+    atomic_write_json(out / "summary.json", summary)
+    if not result.success:
+        raise CheckFailed(f"IPOPT did not converge ({result.status}); see {out / 'ipopt.log'}; no route written")
+    write_route_csv(out / "route.csv", result.route)
+    plot(out / "optimal.png", result, stock, stock_tau)
+    le, st = summary["lost_energy"], summary["stock_lost_energy"]
+    print(f"optimal route ({result.objective}, {summary['duration_s']:.2f} s): IPOPT {result.status} "
+          f"after {summary['iterations']} iterations")
+    print(f"{'lost energy (Eq. 8)':<20} {'ankle':>8} {'knee':>8} {'hip':>8} {'total':>8}")
+    for name, row in (("optimal", le), ("stock", st)):
+        print(f"{name:<20} {row['ankle']:8.4f} {row['knee']:8.4f} {row['hip']:8.4f} {row['total']:8.4f}")
+    print(f"saving vs stock {summary['saving_vs_stock_pct']:.1f} %; min ZMP margin "
+          f"{summary['min_zmp_margin_m'] * 1000:.1f} mm; written to {out}")
+    return 0

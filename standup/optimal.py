@@ -1,0 +1,569 @@
+"""The energy-optimal Crouch-to-Stand motion: direct transcription on the Pinocchio model, solved by IPOPT."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from scipy import sparse
+from scipy.interpolate import BSpline
+
+from standup.exceptions import InputError
+from standup.route import Route
+
+#: Degree of the B-spline that carries the ankle and knee trajectories: quintic, so that the
+#: acceleration (and hence the torque) is continuous and both ends can be put at rest.
+SPLINE_DEGREE = 5
+#: Control points fixed at each end: the value, and zero velocity and acceleration there.
+FIXED_PER_END = 3
+
+
+# ------------------------------------------------------------------------------- time profiles
+def minimum_jerk_profile(t, duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """s(t) = 10 u^3 - 15 u^4 + 6 u^5 with u = t / T, and its first and second time derivatives (1/s, 1/s^2)."""
+    u = np.clip(np.asarray(t, dtype=float) / duration_s, 0.0, 1.0)
+    s = u**3 * (10 - 15 * u + 6 * u**2)
+    ds = (30 * u**2 - 60 * u**3 + 30 * u**4) / duration_s
+    dds = (60 * u - 180 * u**2 + 120 * u**3) / duration_s**2
+    return s, ds, dds
+
+
+def torso_pitch_profile(model, t, duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The prescribed torso pitch (rad) and its rates: a minimum-jerk blend from Crouch's pitch to Stand's.
+
+    The learner's rule is "torso vertical" (pitch 0), but NAO's own postures are not exactly
+    vertical (Crouch -0.053 rad, Stand -0.002 rad); the blend meets both postures at rest and is
+    within 0.053 rad of vertical throughout.
+    """
+    p0 = model.torso_pitch(model.posture("crouch"))
+    p1 = model.torso_pitch(model.posture("stand"))
+    s, ds, dds = minimum_jerk_profile(t, duration_s)
+    return p0 + s * (p1 - p0), ds * (p1 - p0), dds * (p1 - p0)
+
+
+def sample_times(duration_s: float, dt_s: float, source="optimal") -> np.ndarray:
+    """Times 0, dt, ..., T (s); T must be a whole number of steps."""
+    steps = duration_s / dt_s
+    if duration_s <= 0 or abs(steps - round(steps)) > 1e-6 or round(steps) < 2:
+        raise InputError(source, f"duration {duration_s} s must be a positive whole number (>= 2) of {dt_s} s steps")
+    n = int(round(steps))
+    return np.linspace(0.0, duration_s, n + 1)
+
+
+# ---------------------------------------------------------------------------------- problem
+def spline_basis(duration_s: float, intervals: int, t: np.ndarray) -> np.ndarray:
+    """(3, len(t), K) values, first and second derivatives of the K clamped uniform quintic B-spline bases."""
+    p = SPLINE_DEGREE
+    knots = np.concatenate([np.zeros(p), np.linspace(0.0, duration_s, intervals + 1), np.full(p, duration_s)])
+    k = len(knots) - p - 1
+    out = np.empty((3, len(t), k))
+    for i in range(k):
+        c = np.zeros(k)
+        c[i] = 1.0
+        b = BSpline(knots, c, p)
+        for d in range(3):
+            out[d, :, i] = b.derivative(d)(t) if d else b(t)
+    return out
+
+
+@dataclass
+class Trajectory:
+    """Joint angles, velocities and accelerations (N, 3) at times t (N,), order (ankle, knee, hip)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+
+
+class StandUpProblem:
+    """The transcription: ankle and knee are quintic B-splines whose end control points fix Crouch and
+    Stand at rest; the hip follows the torso rule; torques and ground wrench come from Pinocchio's RNEA
+    at every sample of a time grid, with analytical derivatives (``pin.computeRNEADerivatives``).
+
+    Decision vector x: the free control points, ankle's then knee's (2 (K - 6) values, rad).
+    """
+
+    def __init__(self, model, duration_s: float, intervals: int, sample_dt_s: float):
+        if intervals < 2:
+            raise InputError("optimal.intervals", f"needs at least 2 spline intervals, got {intervals}")
+        self.model = model
+        self.duration_s = float(duration_s)
+        self.intervals = int(intervals)
+        self.t = sample_times(self.duration_s, sample_dt_s)
+        self.n = len(self.t)
+        self.weights = np.full(self.n, sample_dt_s)  # trapezoid rule
+        self.weights[[0, -1]] *= 0.5
+        self.start, self.goal = model.posture("crouch"), model.posture("stand")
+        self._basis_cache: dict[int, np.ndarray] = {}
+        basis = self._basis(self.t)
+        k = basis.shape[2]
+        self.n_ctrl = k
+        self.free = np.arange(FIXED_PER_END, k - FIXED_PER_END)
+        self.n_free_joint = len(self.free)
+        self.nx = 2 * self.n_free_joint
+        self.lin, self.off = self._affine_maps(self.t)
+        self.jac_pattern = self._jacobian_pattern()
+        self.ff = model.ff_model
+        self.ff_data = self.ff.createData()
+        self._cache_key = None
+
+    # ---------------------------------------------------------------- affine maps x -> q, qd, qdd
+    def _basis(self, t):
+        return spline_basis(self.duration_s, self.intervals, t)
+
+    def _affine_maps(self, t):
+        """(lin (3, N, 3, nx), off (3, N, 3)): q^(d)[k, j] = lin[d, k, j] @ x + off[d, k, j] for d = 0, 1, 2."""
+        basis = self._basis(t)
+        k, fixed = basis.shape[2], np.setdiff1d(np.arange(basis.shape[2]), self.free)
+        fixed_values = {
+            j: np.where(fixed < k // 2, self.start[j], self.goal[j]) for j in (0, 1)}
+        n = len(t)
+        lin = np.zeros((3, n, 3, self.nx))
+        off = np.zeros((3, n, 3))
+        pitch = torso_pitch_profile(self.model, t, self.duration_s)
+        for d in range(3):
+            b_free, b_fixed = basis[d][:, self.free], basis[d][:, fixed]
+            for j in (0, 1):
+                cols = slice(j * self.n_free_joint, (j + 1) * self.n_free_joint)
+                lin[d, :, j, cols] = b_free
+                off[d, :, j] = b_fixed @ fixed_values[j]
+            # hip = -(ankle + knee) - pitch(t), and the same for its derivatives
+            lin[d, :, 2] = -(lin[d, :, 0] + lin[d, :, 1])
+            off[d, :, 2] = -(off[d, :, 0] + off[d, :, 1]) - pitch[d]
+        return lin, off
+
+    def _jacobian_pattern(self) -> sparse.csc_matrix:
+        """Structural non-zeros of d[tau (3N); fz (N); ty (N)]/dx: sample k depends only on the control
+        points whose B-splines cover it."""
+        n = self.n
+        touches = np.any(self.lin != 0, axis=(0, 2))  # (N, nx)
+        ks, cols = np.nonzero(touches)
+        rows = np.concatenate([3 * ks, 3 * ks + 1, 3 * ks + 2, 3 * n + ks, 4 * n + ks])
+        cols = np.tile(cols, 5)
+        pattern = sparse.csc_matrix((np.ones(len(rows)), (rows, cols)), shape=(5 * n, self.nx))
+        pattern.sum_duplicates()
+        pattern.sort_indices()
+        return pattern
+
+    def linear_map(self, order: int, joint: int) -> sparse.csc_matrix:
+        """Sparse (N, nx) matrix A with q^(order)[:, joint] = A x + off[order, :, joint]."""
+        return sparse.csc_matrix(self.lin[order, :, joint])
+
+    def trajectory(self, x, t=None) -> Trajectory:
+        """Joint trajectory of decision vector x at the grid's samples (or at times t, s)."""
+        x = np.asarray(x, dtype=float)
+        if t is None:
+            lin, off, t = self.lin, self.off, self.t
+        else:
+            t = np.asarray(t, dtype=float)
+            lin, off = self._affine_maps(t)
+        q = lin @ x + off
+        return Trajectory(t, q[0], q[1], q[2])
+
+    def initial_guess(self) -> np.ndarray:
+        """x that fits the stock minimum-jerk interpolation of ankle and knee (exact for a quintic)."""
+        s = minimum_jerk_profile(self.t, self.duration_s)[0]
+        target = self.start[None, :2] + s[:, None] * (self.goal - self.start)[None, :2]
+        lin0 = self.lin[0]
+        a = np.concatenate([lin0[:, 0], lin0[:, 1]])
+        b = np.concatenate([target[:, 0] - self.off[0, :, 0], target[:, 1] - self.off[0, :, 1]])
+        return np.linalg.lstsq(a, b, rcond=None)[0]
+
+    # --------------------------------------------------------------------------------- dynamics
+    def dynamics(self, x, jacobian: bool = False):
+        """Joint torques tau (N, 3) in N m and ground wrench (fz, ty) (N, 2) in N and N m at every sample;
+        with ``jacobian``, also their derivatives with respect to x: (N, 3, nx) and (N, 2, nx)."""
+        x = np.asarray(x, dtype=float)
+        cached = self._cache_key
+        if cached is not None and cached[0] == x.tobytes() and (cached[1] or not jacobian):
+            return self._cache_value if jacobian else self._cache_value[:2]
+        traj = self.trajectory(x)
+        n = self.n
+        out = np.empty((n, 9))
+        d_q = np.empty((n, 9, 3)) if jacobian else None
+        d_v = np.empty((n, 9, 3)) if jacobian else None
+        d_a = np.empty((n, 9, 3)) if jacobian else None
+        base = np.array([0, 0, 0, 0, 0, 0, 1.0])
+        zeros6 = np.zeros(6)
+        for k in range(n):
+            qf = np.concatenate([base, traj.q[k]])
+            vf = np.concatenate([zeros6, traj.qd[k]])
+            af = np.concatenate([zeros6, traj.qdd[k]])
+            if jacobian:
+                dq, dv, da = pin.computeRNEADerivatives(self.ff, self.ff_data, qf, vf, af)
+                out[k] = self.ff_data.tau
+                d_q[k], d_v[k], d_a[k] = dq[:, 6:], dv[:, 6:], da[:, 6:]
+            else:
+                out[k] = pin.rnea(self.ff, self.ff_data, qf, vf, af)
+        rows = [6, 7, 8, 2, 4]  # ankle, knee, hip torques; fz, ty of the ground wrench
+        tau, wrench = out[:, 6:], out[:, [2, 4]]
+        if not jacobian:
+            self._cache_key, self._cache_value = (x.tobytes(), False), (tau, wrench)
+            return tau, wrench
+        full = (np.einsum("nij,njx->nix", d_q[:, rows], self.lin[0])
+                + np.einsum("nij,njx->nix", d_v[:, rows], self.lin[1])
+                + np.einsum("nij,njx->nix", d_a[:, rows], self.lin[2]))
+        value = (tau, wrench, full[:, :3], full[:, 3:])
+        self._cache_key, self._cache_value = (x.tobytes(), True), value
+        return value
+
+    def lost_energy(self, tau) -> np.ndarray:
+        """Eq. 8 per joint, (1/T) integral of tau_j^2 dt (trapezoid rule on the grid)."""
+        return self.weights @ (np.asarray(tau) ** 2) / self.duration_s
+
+
+# ------------------------------------------------------------------------------ constraints
+@dataclass(frozen=True)
+class Bounds:
+    """The feasible set's numbers, all from the URDF and the configuration."""
+
+    lower: np.ndarray  # rad, position limits widened by the tolerance
+    upper: np.ndarray
+    velocity: np.ndarray  # rad/s
+    effort: np.ndarray  # N m
+    zmp_lo: float  # m, heel edge + margin
+    zmp_hi: float  # m, toe edge - margin
+
+
+def problem_bounds(model, section: dict) -> Bounds:
+    """Bounds from ``model.limits``, the sole and the ``[optimal]`` section."""
+    lim, tol, margin = model.limits, section["limit_tolerance_rad"], section["zmp_margin_m"]
+    lo, hi = model.heel_x + margin, model.toe_x - margin
+    if lo >= hi:
+        raise InputError("optimal.zmp_margin_m", f"margin {margin} m leaves no room on a {model.toe_x - model.heel_x} m sole")
+    for key in ("velocity_fraction", "effort_fraction"):
+        if section[key] > 1.0:
+            raise InputError(f"optimal.{key}", f"must be at most 1 (a share of the URDF limit), not {section[key]}")
+    return Bounds(lim.lower - tol, lim.upper + tol, section["velocity_fraction"] * np.asarray(lim.velocity, float),
+                  section["effort_fraction"] * np.asarray(lim.effort, float), lo, hi)
+
+
+def constraint_violation(traj: Trajectory, tau, zmp_x, bounds: Bounds) -> dict[str, float]:
+    """Largest violation (>= 0) of each constraint over the samples: position (rad), velocity (rad/s),
+    torque (N m), ZMP (m)."""
+    pos = np.maximum(bounds.lower - traj.q, traj.q - bounds.upper).max()
+    vel = (np.abs(traj.qd) - bounds.velocity).max()
+    eff = (np.abs(tau) - bounds.effort).max()
+    zmp = np.maximum(bounds.zmp_lo - zmp_x, zmp_x - bounds.zmp_hi).max()
+    return {k: float(max(v, 0.0)) for k, v in (("position_rad", pos), ("velocity_rad_s", vel), ("torque_nm", eff), ("zmp_m", zmp))}
+
+
+# ------------------------------------------------------------------------------------ solver
+@dataclass
+class OptimalResult:
+    """The solved optimum: the route, its trajectory on the grid, costs and the solver's log."""
+
+    route: Route
+    trajectory: Trajectory
+    torques: np.ndarray  # (N, 3) N m on the grid
+    zmp_x: np.ndarray  # (N,) m
+    lost_energy: np.ndarray  # (3,) Eq. 8 per joint
+    objective: str
+    objective_value: float
+    status: str
+    success: bool
+    iterations: list[dict] = field(default_factory=list)
+    violation: dict = field(default_factory=dict)
+    x: np.ndarray | None = None
+    problem: StandUpProblem | None = None
+    bounds: Bounds | None = None
+
+
+def _dynamics_function(problem: StandUpProblem, on_eval=None):
+    """A casadi Function x -> [tau (3N); fz (N); ty (N)] backed by Pinocchio, with its exact Jacobian."""
+    import casadi as ca
+
+    ny = 5 * problem.n
+    pattern = problem.jac_pattern
+    jac_sparsity = _casadi_sparsity(pattern)
+    nz_rows = pattern.indices
+    nz_cols = np.repeat(np.arange(pattern.shape[1]), np.diff(pattern.indptr))
+
+    def stack(x, jac):
+        res = problem.dynamics(x, jacobian=jac)
+        if on_eval is not None:
+            on_eval()
+        if not jac:
+            tau, w = res
+            return np.concatenate([tau.ravel(), w[:, 0], w[:, 1]])
+        _, _, dtau, dw = res
+        dense = np.concatenate([dtau.reshape(-1, problem.nx), dw[:, 0], dw[:, 1]])
+        return ca.DM(jac_sparsity, dense[nz_rows, nz_cols])
+
+    class Jacobian(ca.Callback):
+        def __init__(self, name, opts):
+            ca.Callback.__init__(self)
+            self.construct(name, opts)
+
+        def get_n_in(self):
+            return 2
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(problem.nx if i == 0 else ny, 1)
+
+        def get_sparsity_out(self, i):
+            return jac_sparsity
+
+        def eval(self, arg):
+            return [stack(np.asarray(arg[0]).ravel(), True)]
+
+    class Dynamics(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.jac = None
+            self.construct("pinocchio_dynamics", {"enable_fd": False})
+
+        def get_n_in(self):
+            return 1
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(problem.nx, 1)
+
+        def get_sparsity_out(self, i):
+            return ca.Sparsity.dense(ny, 1)
+
+        def eval(self, arg):
+            return [stack(np.asarray(arg[0]).ravel(), False)]
+
+        def has_jac_sparsity(self, oind, iind):
+            return True
+
+        def get_jac_sparsity(self, oind, iind, symmetric):
+            return jac_sparsity
+
+        def has_jacobian(self):
+            return True
+
+        def get_jacobian(self, name, inames, onames, opts):
+            self.jac = Jacobian(name, opts)
+            return self.jac
+
+    return Dynamics()
+
+
+def _casadi_sparsity(pattern):
+    """casadi Sparsity of a scipy CSC matrix's structure."""
+    import casadi as ca
+
+    pattern = sparse.csc_matrix(pattern)
+    pattern.sort_indices()
+    return ca.Sparsity(pattern.shape[0], pattern.shape[1], pattern.indptr.tolist(), pattern.indices.tolist())
+
+
+def _to_casadi(matrix):
+    """A scipy sparse matrix as a casadi DM with the same structure."""
+    import casadi as ca
+
+    m = sparse.csc_matrix(matrix)
+    m.eliminate_zeros()
+    m.sort_indices()
+    return ca.DM(_casadi_sparsity(m), m.data)
+
+
+def _gauss_newton_hessian(problem: StandUpProblem):
+    """A casadi Function x -> 2 sum_k w_k J_k^T J_k / T (nx, nx), J_k = d tau_k / dx: the Gauss-Newton
+    Hessian of Eq. 8 (exact up to the torques' own curvature, which vanishes at a zero-residual fit)."""
+    import casadi as ca
+
+    n = problem.n
+    tau_pattern = problem.jac_pattern[: 3 * n].tocsr()
+    structure = sparse.csc_matrix((tau_pattern.T @ tau_pattern) != 0, dtype=float)
+    structure.sort_indices()
+    hess_sparsity = _casadi_sparsity(structure)
+    nz_rows = structure.indices
+    nz_cols = np.repeat(np.arange(structure.shape[1]), np.diff(structure.indptr))
+    rows_nz, cols_nz = tau_pattern.nonzero()
+
+    class Hessian(ca.Callback):
+        def __init__(self):
+            ca.Callback.__init__(self)
+            self.construct("gauss_newton_hessian", {"enable_fd": False})
+
+        def get_n_in(self):
+            return 1
+
+        def get_n_out(self):
+            return 1
+
+        def get_sparsity_in(self, i):
+            return ca.Sparsity.dense(problem.nx, 1)
+
+        def get_sparsity_out(self, i):
+            return hess_sparsity
+
+        def eval(self, arg):
+            _, _, dtau, _ = problem.dynamics(np.asarray(arg[0]).ravel(), jacobian=True)
+            w = problem.weights / problem.duration_s
+            flat = (dtau * np.sqrt(2.0 * w)[:, None, None]).reshape(-1, problem.nx)
+            jac = sparse.csr_matrix((flat[rows_nz, cols_nz], (rows_nz, cols_nz)), shape=flat.shape)
+            hess = sparse.csc_matrix(jac.T @ jac)
+            return [ca.DM(hess_sparsity, np.asarray(hess[nz_rows, nz_cols]).ravel())]
+
+    return Hessian()
+
+
+def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str = "lost-energy",
+          electrical=None, log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
+    """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
+
+    ``electrical``: a callable (tau (N, 3) casadi, qd (N, 3) array-like casadi) -> casadi power (N,) in W,
+    needed for ``objective="electrical"``.
+    """
+    import casadi as ca
+    from tqdm import tqdm
+
+    bar = tqdm(desc="optimal: model evaluations", unit="eval", disable=not progress, leave=False, mininterval=1.0)
+    dyn = _dynamics_function(problem, on_eval=lambda: bar.update(1))
+    n, nx = problem.n, problem.nx
+    x = ca.MX.sym("x", nx)
+    y = dyn(x)
+    tau = ca.reshape(y[: 3 * n], 3, n).T  # (N, 3)
+    fz, ty = y[3 * n: 4 * n], y[4 * n:]
+    mats = [[_to_casadi(problem.linear_map(d, j)) for j in range(3)] for d in range(3)]
+    q = [mats[0][j] @ x + problem.off[0, :, j] for j in range(3)]
+    qd = [mats[1][j] @ x + problem.off[1, :, j] for j in range(3)]
+    w = ca.DM(problem.weights / problem.duration_s)
+    if objective == "lost-energy":
+        cost = ca.dot(w, ca.sum2(tau**2))
+    elif objective == "electrical":
+        if electrical is None:
+            raise InputError("--objective", "electrical needs the DC motor model (standup.electrical)")
+        cost = ca.dot(w, electrical(tau, ca.horzcat(*qd)))
+    else:
+        raise InputError("--objective", f"unknown objective '{objective}'")
+    inf = np.inf
+    g = [*q, *qd, tau[:, 0], tau[:, 1], tau[:, 2],
+         -ty - bounds.zmp_lo * fz,  # ZMP = -ty / fz >= heel edge + margin (fz > 0)
+         ty + bounds.zmp_hi * fz]  # ZMP <= toe edge - margin
+    lbg = [np.full(n, bounds.lower[j]) for j in range(3)] + [np.full(n, -bounds.velocity[j]) for j in range(3)] \
+        + [np.full(n, -bounds.effort[j]) for j in range(3)] + [np.zeros(n), np.zeros(n)]
+    ubg = [np.full(n, bounds.upper[j]) for j in range(3)] + [np.full(n, bounds.velocity[j]) for j in range(3)] \
+        + [np.full(n, bounds.effort[j]) for j in range(3)] + [np.full(n, inf), np.full(n, inf)]
+    hessian = None
+    opts = {
+        "ipopt.tol": section["tolerance"],
+        "ipopt.constr_viol_tol": section["constraint_tolerance"],
+        "ipopt.max_iter": section["max_iterations"],
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+    }
+    if log_path is not None:
+        opts["ipopt.output_file"] = str(log_path)
+        opts["ipopt.file_print_level"] = 5
+    if objective == "lost-energy":
+        # Eq. 8 is a sum of squares of the torques: give IPOPT its Gauss-Newton Hessian
+        hessian = _gauss_newton_hessian(problem)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", sum(len(b) for b in lbg))
+        opts["hess_lag"] = ca.Function("nlp_hess_l", [x, ca.MX.sym("p", 0), lam_f, lam_g],
+                                       [ca.triu(lam_f * hessian(x))],
+                                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+    else:
+        opts["ipopt.hessian_approximation"] = "limited-memory"
+        opts["ipopt.limited_memory_max_history"] = section["lbfgs_history"]
+    solver = ca.nlpsol("standup_optimal", "ipopt", {"x": x, "f": cost, "g": ca.vertcat(*g)}, opts)
+    x0 = problem.initial_guess()
+    try:
+        sol = solver(x0=x0, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+    finally:
+        bar.close()
+    stats = solver.stats()
+    x_opt = np.asarray(sol["x"]).ravel()
+    it = stats.get("iterations", {})
+    iterations = [{"iteration": i, "cost": float(c), "constraint_violation": float(p), "dual_infeasibility": float(d)}
+                  for i, (c, p, d) in enumerate(zip(it.get("obj", []), it.get("inf_pr", []), it.get("inf_du", [])))]
+    traj = problem.trajectory(x_opt)
+    tau_opt, wrench = problem.dynamics(x_opt)
+    zmp_x = -wrench[:, 1] / wrench[:, 0]
+    return OptimalResult(
+        route=Route(traj.t, traj.q), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
+        lost_energy=problem.lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
+        status=str(stats.get("return_status")), success=bool(stats.get("success")), iterations=iterations,
+        violation=constraint_violation(traj, tau_opt, zmp_x, bounds), x=x_opt, problem=problem, bounds=bounds)
+
+
+# ------------------------------------------------------------------------------------ public
+def optimal_route(model, config: dict, duration_s: float | None = None, objective: str | None = None,
+                  log_path: str | Path | None = None, progress: bool = False, electrical=None) -> OptimalResult:
+    """Solve the optimal Crouch-to-Stand motion of ``duration_s`` (default ``[optimal] duration_s``) on
+    ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``."""
+    section = config["optimal"]
+    duration_s = float(section["duration_s"] if duration_s is None else duration_s)
+    objective = section["objective"] if objective is None else objective
+    intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
+    problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"])
+    bounds = problem_bounds(model, section)
+    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress)
+    t_route = sample_times(duration_s, section["route_dt_s"], "optimal.route_dt_s")
+    result.route = Route(t_route, problem.trajectory(result.x, t_route).q)
+    return result
+
+
+def stock_trajectory(model, t, duration_s: float) -> Trajectory:
+    """The stock minimum-jerk routine (``standup.routines.stock_routine``) with its exact derivatives."""
+    start, goal = model.posture("crouch"), model.posture("stand")
+    s, ds, dds = minimum_jerk_profile(t, duration_s)
+    d = goal - start
+    return Trajectory(np.asarray(t, float), start + s[:, None] * d, ds[:, None] * d, dds[:, None] * d)
+
+
+def summarize(result: OptimalResult, model, stock_tau, **extra) -> dict:
+    """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid."""
+    joints = ("ankle", "knee", "hip")
+    problem, traj = result.problem, result.trajectory
+
+    def per_joint(values):
+        d = {j: float(v) for j, v in zip(joints, values)}
+        d["total"] = float(np.sum(values))
+        return d
+
+    stock = problem.lost_energy(stock_tau)
+    margin = model.zmp_margin(result.zmp_x)
+    return {
+        "objective": result.objective,
+        "objective_value": result.objective_value,
+        "duration_s": problem.duration_s,
+        "solver": "IPOPT through casadi nlpsol; torques and ground wrench from Pinocchio RNEA with analytical "
+                  "derivatives (computeRNEADerivatives); Gauss-Newton Hessian for lost-energy, L-BFGS otherwise",
+        "status": result.status,
+        "success": result.success,
+        "iterations": max(len(result.iterations) - 1, 0),
+        "final_cost": result.iterations[-1]["cost"] if result.iterations else None,
+        "final_constraint_violation": result.iterations[-1]["constraint_violation"] if result.iterations else None,
+        "grid": {"intervals": problem.intervals, "knot_spacing_s": problem.duration_s / problem.intervals,
+                 "spline_degree": SPLINE_DEGREE, "sample_dt_s": float(problem.t[1] - problem.t[0]),
+                 "samples": problem.n, "decision_variables": problem.nx, "route_samples": len(result.route)},
+        "torso_rule": "hip = upright_hip(ankle, knee, pitch(t)); pitch(t) blends Crouch's torso pitch into "
+                      "Stand's with a minimum-jerk profile",
+        "lost_energy": per_joint(result.lost_energy),
+        "stock_lost_energy": per_joint(stock),
+        "saving_vs_stock_pct": float(100.0 * (1.0 - result.lost_energy.sum() / stock.sum())),
+        "peak_abs_torque_nm": per_joint(np.abs(result.torques).max(axis=0)),
+        "peak_abs_velocity_rad_s": per_joint(np.abs(traj.qd).max(axis=0)),
+        "min_zmp_margin_m": float(margin.min()),
+        "constraint_violation": result.violation,
+        **extra,
+    }
+
+
+def saving_fraction(stock: float, learned: float, optimal: float) -> float:
+    """Fraction of the possible saving that the learned routine achieves: (stock - learned) / (stock - optimal).
+
+    1 means the learned routine is as good as the optimum, 0 no better than stock, < 0 worse than stock.
+    NaN when stock and optimal coincide (no saving possible).
+    """
+    possible = stock - optimal
+    if not math.isfinite(possible) or abs(possible) <= 1e-12 * max(abs(stock), abs(optimal), 1.0):
+        return float("nan")
+    return (stock - learned) / possible
