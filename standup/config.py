@@ -13,9 +13,18 @@ from standup.exceptions import InputError
 #: Dotted keys whose values may take either sign (all other numbers keep their default's sign).
 SIGNED_KEYS: set[str] = set()
 #: Dotted keys that take one of a fixed set of strings.
-CHOICES: dict[str, tuple[str, ...]] = {
-    "optimal.objective": ("lost-energy", "electrical"),
-}
+CHOICES: dict[str, tuple[str, ...]] = {}
+CHOICES["evaluation.power_std_of"] = ("abs", "signed")  # energy: Eq. 7 of |power| or signed power
+
+# learning: the simulator, Eq. 5 reward and Q(lambda) (standup/sim.py, standup/learning.py)
+SIGNED_KEYS |= {"reward.fail", "reward.timeout", "learning.initial_q"}
+CHOICES.update({
+    "sim.torso_pitch": ("blend", "upright"),
+    "sim.fall_criterion": ("zmp", "hip"),
+    "sim.command_hold": ("ramp", "step"),
+    "learning.trace_kind": ("replacing", "accumulating"),
+})
+CHOICES["optimal.objective"] = ("lost-energy", "electrical")  # optimal: what standup optimal minimises
 
 
 def default_config() -> dict[str, Any]:
