@@ -12,6 +12,11 @@ from standup.exceptions import CheckFailed, InputError
 COMMANDS = [
     "model_cmd",
     "learn_cmd",
+    "check_cmd",
+    "export_cmd",
+    "send_cmd",
+    "sim_robot_cmd",
+    "identify_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
     "reproduce_cmd",
