@@ -31,17 +31,15 @@ def minimum_jerk_profile(t, duration_s: float) -> tuple[np.ndarray, np.ndarray, 
     return s, ds, dds
 
 
-def torso_pitch_profile(model, t, duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The prescribed torso pitch (rad) and its rates: a minimum-jerk blend from Crouch's pitch to Stand's.
-
-    The learner's rule is "torso vertical" (pitch 0), but NAO's own postures are not exactly
-    vertical (Crouch -0.053 rad, Stand -0.002 rad); the blend meets both postures at rest and is
-    within 0.053 rad of vertical throughout.
-    """
-    p0 = model.torso_pitch(model.posture("crouch"))
-    p1 = model.torso_pitch(model.posture("stand"))
-    s, ds, dds = minimum_jerk_profile(t, duration_s)
-    return p0 + s * (p1 - p0), ds * (p1 - p0), dds * (p1 - p0)
+def torso_blend(model) -> tuple[float, float]:
+    """The learner's torso rule (``[sim] torso_pitch = "blend"``, standup/sim.py ``hip_command``) as
+    pitch = p0 + slope * (knee_crouch - knee): the torso pitch runs linearly with the knee's progress
+    from Crouch's pitch (-0.053 rad for NAO) to Stand's, so the hip starts exactly at Crouch and ends
+    exactly at Stand. Returns (p0 rad, slope rad/rad)."""
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    p0, p1 = model.torso_pitch(crouch), model.torso_pitch(stand)
+    span = crouch[1] - stand[1]
+    return p0, (p1 - p0) / span if abs(span) > 1e-12 else 0.0
 
 
 def sample_times(duration_s: float, dt_s: float, source="optimal") -> np.ndarray:
@@ -87,7 +85,7 @@ class StandUpProblem:
     Decision vector x: the free control points, ankle's then knee's (2 (K - 6) values, rad).
     """
 
-    def __init__(self, model, duration_s: float, intervals: int, sample_dt_s: float):
+    def __init__(self, model, duration_s: float, intervals: int, sample_dt_s: float, route_dt_s: float | None = None):
         if intervals < 2:
             raise InputError("optimal.intervals", f"needs at least 2 spline intervals, got {intervals}")
         self.model = model
@@ -107,6 +105,12 @@ class StandUpProblem:
         self.nx = 2 * self.n_free_joint
         self.lin, self.off = self._affine_maps(self.t)
         self.jac_pattern = self._jacobian_pattern()
+        # sample-to-sample (chord) velocities on the route grid: what standup check limits
+        self.t_route = sample_times(self.duration_s, route_dt_s or sample_dt_s, "optimal.route_dt_s")
+        lin_r, off_r = self._affine_maps(self.t_route)
+        step = np.diff(self.t_route)[:, None]
+        self.chord_lin = (lin_r[0, 1:] - lin_r[0, :-1]) / step[:, :, None]  # (M - 1, 3, nx)
+        self.chord_off = (off_r[0, 1:] - off_r[0, :-1]) / step
         self.ff = model.ff_model
         self.ff_data = self.ff.createData()
         self._cache_key = None
@@ -124,16 +128,18 @@ class StandUpProblem:
         n = len(t)
         lin = np.zeros((3, n, 3, self.nx))
         off = np.zeros((3, n, 3))
-        pitch = torso_pitch_profile(self.model, t, self.duration_s)
+        p0, slope = torso_blend(self.model)
+        knee_crouch = self.start[1]
         for d in range(3):
             b_free, b_fixed = basis[d][:, self.free], basis[d][:, fixed]
             for j in (0, 1):
                 cols = slice(j * self.n_free_joint, (j + 1) * self.n_free_joint)
                 lin[d, :, j, cols] = b_free
                 off[d, :, j] = b_fixed @ fixed_values[j]
-            # hip = -(ankle + knee) - pitch(t), and the same for its derivatives
-            lin[d, :, 2] = -(lin[d, :, 0] + lin[d, :, 1])
-            off[d, :, 2] = -(off[d, :, 0] + off[d, :, 1]) - pitch[d]
+            # hip = upright_hip(ankle, knee, pitch) with pitch = p0 + slope (knee_crouch - knee): affine in
+            # (ankle, knee), and so are its derivatives
+            lin[d, :, 2] = -lin[d, :, 0] - (1.0 - slope) * lin[d, :, 1]
+            off[d, :, 2] = -off[d, :, 0] - (1.0 - slope) * off[d, :, 1] - (p0 + slope * knee_crouch if d == 0 else 0.0)
         return lin, off
 
     def _jacobian_pattern(self) -> sparse.csc_matrix:
@@ -229,17 +235,24 @@ class Bounds:
     zmp_hi: float  # m, toe edge - margin
 
 
-def problem_bounds(model, section: dict) -> Bounds:
-    """Bounds from ``model.limits``, the sole and the ``[optimal]`` section."""
-    lim, tol, margin = model.limits, section["limit_tolerance_rad"], section["zmp_margin_m"]
+def problem_bounds(model, config: dict) -> Bounds:
+    """The limits of ``standup check`` (``[checks]``: position range, velocity and effort fractions, ZMP
+    margin), tightened by the ``[optimal]`` headroom so that the optimum passes the check, which
+    differentiates the 10 ms route by its own (smoothing) method."""
+    from standup.checks import position_bounds
+
+    c, o, lim = config["checks"], config["optimal"], model.limits
+    if not o["headroom"] < 1.0:
+        raise InputError("optimal.headroom", f"must be below 1 (a share of each limit), not {o['headroom']}")
+    lower, upper = position_bounds(model, config)
+    shrink = o["position_headroom_rad"]
+    margin = c["zmp_margin_m"] + o["zmp_headroom_m"]
     lo, hi = model.heel_x + margin, model.toe_x - margin
     if lo >= hi:
-        raise InputError("optimal.zmp_margin_m", f"margin {margin} m leaves no room on a {model.toe_x - model.heel_x} m sole")
-    for key in ("velocity_fraction", "effort_fraction"):
-        if section[key] > 1.0:
-            raise InputError(f"optimal.{key}", f"must be at most 1 (a share of the URDF limit), not {section[key]}")
-    return Bounds(lim.lower - tol, lim.upper + tol, section["velocity_fraction"] * np.asarray(lim.velocity, float),
-                  section["effort_fraction"] * np.asarray(lim.effort, float), lo, hi)
+        raise InputError("checks.zmp_margin_m", f"margin {margin} m leaves no room on a {model.toe_x - model.heel_x} m sole")
+    keep = 1.0 - o["headroom"]
+    return Bounds(lower + shrink, upper - shrink, keep * c["velocity_limit_fraction"] * np.asarray(lim.velocity, float),
+                  keep * c["effort_limit_fraction"] * np.asarray(lim.effort, float), lo, hi)
 
 
 def constraint_violation(traj: Trajectory, tau, zmp_x, bounds: Bounds) -> dict[str, float]:
@@ -442,12 +455,16 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
     else:
         raise InputError("--objective", f"unknown objective '{objective}'")
     inf = np.inf
-    g = [*q, *qd, tau[:, 0], tau[:, 1], tau[:, 2],
+    chord = [_to_casadi(sparse.csc_matrix(problem.chord_lin[:, j])) @ x + problem.chord_off[:, j] for j in range(3)]
+    m = len(problem.chord_off)
+    g = [*q, *qd, *chord, tau[:, 0], tau[:, 1], tau[:, 2],
          -ty - bounds.zmp_lo * fz,  # ZMP = -ty / fz >= heel edge + margin (fz > 0)
          ty + bounds.zmp_hi * fz]  # ZMP <= toe edge - margin
     lbg = [np.full(n, bounds.lower[j]) for j in range(3)] + [np.full(n, -bounds.velocity[j]) for j in range(3)] \
+        + [np.full(m, -bounds.velocity[j]) for j in range(3)] \
         + [np.full(n, -bounds.effort[j]) for j in range(3)] + [np.zeros(n), np.zeros(n)]
     ubg = [np.full(n, bounds.upper[j]) for j in range(3)] + [np.full(n, bounds.velocity[j]) for j in range(3)] \
+        + [np.full(m, bounds.velocity[j]) for j in range(3)] \
         + [np.full(n, bounds.effort[j]) for j in range(3)] + [np.full(n, inf), np.full(n, inf)]
     hessian = None
     opts = {
@@ -455,6 +472,7 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
         "ipopt.constr_viol_tol": section["constraint_tolerance"],
         "ipopt.max_iter": section["max_iterations"],
         "ipopt.mu_strategy": "adaptive",
+        "ipopt.bound_relax_factor": 0.0,
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",
         "print_time": False,
@@ -502,11 +520,13 @@ def optimal_route(model, config: dict, duration_s: float | None = None, objectiv
     duration_s = float(section["duration_s"] if duration_s is None else duration_s)
     objective = section["objective"] if objective is None else objective
     intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
-    problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"])
-    bounds = problem_bounds(model, section)
+    if config.get("sim", {}).get("torso_pitch", "blend") != "blend":
+        raise InputError("sim.torso_pitch", "the optimum needs the 'blend' torso rule: NAO's Crouch and Stand are not "
+                                            "upright, so a torso held at pitch 0 cannot start and end at rest in them")
+    problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"], section["route_dt_s"])
+    bounds = problem_bounds(model, config)
     result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress)
-    t_route = sample_times(duration_s, section["route_dt_s"], "optimal.route_dt_s")
-    result.route = Route(t_route, problem.trajectory(result.x, t_route).q)
+    result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
     return result
 
 
@@ -544,8 +564,8 @@ def summarize(result: OptimalResult, model, stock_tau, **extra) -> dict:
         "grid": {"intervals": problem.intervals, "knot_spacing_s": problem.duration_s / problem.intervals,
                  "spline_degree": SPLINE_DEGREE, "sample_dt_s": float(problem.t[1] - problem.t[0]),
                  "samples": problem.n, "decision_variables": problem.nx, "route_samples": len(result.route)},
-        "torso_rule": "hip = upright_hip(ankle, knee, pitch(t)); pitch(t) blends Crouch's torso pitch into "
-                      "Stand's with a minimum-jerk profile",
+        "torso_rule": "the learner's blend: hip = upright_hip(ankle, knee, pitch), pitch linear in the knee's "
+                      "progress from Crouch's torso pitch to Stand's",
         "lost_energy": per_joint(result.lost_energy),
         "stock_lost_energy": per_joint(stock),
         "saving_vs_stock_pct": float(100.0 * (1.0 - result.lost_energy.sum() / stock.sum())),
