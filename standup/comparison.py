@@ -49,8 +49,10 @@ def load_motion(spec: str | Path, model, config: dict, label: str | None = None)
     return motion_from_log(model, read_sensor_log(path), config, label)
 
 
-def write_comparison(out_dir: Path, model, config: dict, routine, baseline, header: str = "", extra: dict | None = None):
-    """Evaluate both motions and write metrics.json, report.md, config.toml and the figures.
+def write_comparison(out_dir: Path, model, config: dict, routine, baseline, header: str = "", extra: dict | None = None,
+                     optimal=None):
+    """Evaluate both motions and write metrics.json, report.md, config.toml and the figures; with an
+    ``optimal`` Motion, also its metrics and the fraction of the possible saving (third column).
     Returns (routine Evaluation, baseline Evaluation, metrics dict written)."""
     ev_a, ev_b = evaluate_motion(model, routine, config), evaluate_motion(model, baseline, config)
     la, lb = routine.label, baseline.label
@@ -61,10 +63,17 @@ def write_comparison(out_dir: Path, model, config: dict, routine, baseline, head
     metrics = {"routine": ev_a.metrics, "baseline": ev_b.metrics, "saving_pct": saving,
                "saving_definition": "100 * (baseline - routine) / |baseline|: positive = the routine needs less",
                "urdf": str(model.urdf_path), **(extra or {})}
+    optimum_md = ""
+    if optimal is not None:
+        from standup.optimal_column import evaluate_optimum, optimum_markdown
+
+        metrics.update(evaluate_optimum(model, config, optimal, ev_a.metrics, ev_b.metrics))
+        optimum_md = optimum_markdown(metrics, la, lb)
     report.write_figures(out_dir, [ev_a, ev_b])
     atomic_write_text(out_dir / "timeseries_routine.csv", report.timeseries_csv_text(ev_a))
     atomic_write_text(out_dir / "timeseries_baseline.csv", report.timeseries_csv_text(ev_b))
     atomic_write_text(out_dir / "config.toml", config_to_toml(config))
     atomic_write_json(out_dir / "metrics.json", metrics)
-    atomic_write_text(out_dir / "report.md", report.comparison_markdown(ev_a.metrics, ev_b.metrics, saving, la, lb, header))
+    md = report.comparison_markdown(ev_a.metrics, ev_b.metrics, saving, la, lb, header)
+    atomic_write_text(out_dir / "report.md", md + ("\n" + optimum_md if optimum_md else ""))
     return ev_a, ev_b, metrics

@@ -581,9 +581,10 @@ def saving_fraction(stock: float, learned: float, optimal: float) -> float:
     """Fraction of the possible saving that the learned routine achieves: (stock - learned) / (stock - optimal).
 
     1 means the learned routine is as good as the optimum, 0 no better than stock, < 0 worse than stock.
-    NaN when stock and optimal coincide (no saving possible).
+    NaN when the optimum is no better than stock on this quantity (no saving possible, e.g. a single
+    joint that the optimum loads more so that the others save).
     """
     possible = stock - optimal
-    if not math.isfinite(possible) or abs(possible) <= 1e-12 * max(abs(stock), abs(optimal), 1.0):
+    if not math.isfinite(possible) or possible <= 1e-12 * max(abs(stock), abs(optimal), 1.0):
         return float("nan")
     return (stock - learned) / possible

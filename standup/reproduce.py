@@ -85,8 +85,11 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     write_route_csv(out / "route_learned.csv", learned)
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
+    from standup.optimal_column import optimal_motion
+
     ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock_motion(model, cfg),
-                                           header="# Evaluation: the learned 4 s routine against the stock routine")
+                                           header="# Evaluation: the learned 4 s routine against the stock routine",
+                                           optimal=optimal_motion("auto", model, cfg, progress=progress))
     wall = time.perf_counter() - start
     summary = {
         "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,
@@ -103,6 +106,10 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
 
 def _pct(x) -> str:
     return "n/a" if x is None else f"{x:+.1f} %"
+
+
+def _share(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
 
 
 def reproduce_markdown(metrics: dict, summary: dict) -> str:
@@ -128,6 +135,15 @@ def reproduce_markdown(metrics: dict, summary: dict) -> str:
         lines.append(f"| lost energy change, {j} (Table 2) | {_pct(t2[j])} | {_pct(None if ours is None else -ours)} |")
     ours_total = s["total"]["lost_energy"]
     lines.append(f"| lost energy change, total | n/a | {_pct(None if ours_total is None else -ours_total)} |")
+    if "optimal" in metrics:
+        o, f = metrics["optimal"]["total"], metrics["saving_fraction"]["total"]
+        lines += [f"| lost energy, total: stock / learned / optimal | n/a | {b['total']['lost_energy']:.4g} / "
+                  f"{a['total']['lost_energy']:.4g} / {o['lost_energy']:.4g} |",
+                  f"| electrical power (W), total: stock / learned / optimal | n/a | "
+                  f"{b['total']['electrical_power_w']:.4g} / {a['total']['electrical_power_w']:.4g} / "
+                  f"{o['electrical_power_w']:.4g} |",
+                  f"| share of the possible saving achieved, lost energy | n/a | {_share(f['lost_energy'])} |",
+                  f"| share of the possible saving achieved, electrical power | n/a | {_share(f['electrical_power_w'])} |"]
     com = paper["com"]
     lines += [f"| CoM x mean, learned (mm) | {com['ql']['x_mean_mm']} | {a['com']['x_mean_m'] * 1000:.1f} |",
               f"| CoM x mean, stock (mm) | {com['stock']['x_mean_mm']} | {b['com']['x_mean_m'] * 1000:.1f} |",

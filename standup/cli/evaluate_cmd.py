@@ -8,6 +8,11 @@ from standup.comparison import load_motion, write_comparison
 from standup.config import load_config
 from standup.files import prepare_out_dir
 from standup.model import SagittalModel
+from standup.optimal_column import optimal_motion
+
+
+def _share(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
 
 
 def add_parser(sub) -> None:
@@ -15,6 +20,9 @@ def add_parser(sub) -> None:
     p.add_argument("route", metavar="ROUTE.csv", help="the routine: a route CSV (t,ankle,knee,hip) or a sensor log")
     p.add_argument("--baseline", default="stock", metavar="stock|ROUTE2.csv|LOG.csv",
                    help="what to compare with: the reconstructed stock routine (default), a route, or a sensor log")
+    p.add_argument("--optimal", default="auto", metavar="auto|none|OPTIMAL.csv",
+                   help="third column: the optimal routine, solved (auto, default), read from a route CSV of "
+                        "standup optimal, or left out (none)")
     p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
     p.add_argument("--config", help="a TOML file overlaying the defaults")
     p.add_argument("--out", required=True, help="output directory")
@@ -27,12 +35,19 @@ def run(args) -> int:
     model = SagittalModel(args.urdf)
     routine = load_motion(args.route, model, config)
     baseline = load_motion(args.baseline, model, config)
+    optimal = optimal_motion(args.optimal, model, config, progress=True)
     out = prepare_out_dir(args.out, args.force)
-    ev_a, ev_b, metrics = write_comparison(out, model, config, routine, baseline)
+    ev_a, ev_b, metrics = write_comparison(out, model, config, routine, baseline, optimal=optimal)
     for note in ev_a.metrics["notes"] + ev_b.metrics["notes"]:
         print(f"note: {note}", file=sys.stderr)
     s = metrics["saving_pct"]["total"]
     print(f"{ev_a.motion.label} against {ev_b.motion.label}: electrical power saving {s['electrical_power_w']:+.2f} %, "
           f"lost energy saving {s['lost_energy']:+.2f} %, mean mechanical power saving {s['mean_abs_power_w']:+.2f} %")
+    if optimal is not None:
+        f = metrics["saving_fraction"]["total"]
+        o = metrics["optimal"]["total"]
+        print(f"optimal routine: lost energy {o['lost_energy']:.4g}, electrical power {o['electrical_power_w']:.4g} W; "
+              f"{ev_a.motion.label} achieves {_share(f['lost_energy'])} of the possible lost-energy saving and "
+              f"{_share(f['electrical_power_w'])} of the possible electrical saving")
     print(f"wrote {out}/metrics.json, report.md and figures")
     return 0

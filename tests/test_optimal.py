@@ -1,0 +1,313 @@
+"""The optimal routine is an optimum: cheaper than stock, learned and perturbed feasible routines; every
+sample feasible; grid-converged; passes standup check; CLI files; third column of evaluate."""
+
+import copy
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from standup.checks import check_route, position_bounds
+from standup.cli import main
+from standup.config import load_config
+from standup.energy import evaluate_motion, motion_from_route
+from standup.model import SagittalModel
+from standup.optimal import StandUpProblem, optimal_route, problem_bounds, saving_fraction
+from standup.route import Route, read_route_csv, write_route_csv
+from standup.routines import stock_routine
+
+#: A coarse grid for the tests (50 ms knots, 10 ms samples); the default is 25 ms knots.
+COARSE = {"knot_spacing_s": 0.05, "sample_dt_s": 0.01}
+
+
+def with_optimal(config, **keys):
+    config = copy.deepcopy(config)
+    config["optimal"].update(keys)
+    return config
+
+
+@pytest.fixture(scope="module")
+def model():
+    return SagittalModel()
+
+
+@pytest.fixture(scope="module")
+def config():
+    return with_optimal(load_config(), **COARSE)
+
+
+@pytest.fixture(scope="module")
+def solved(model, config):
+    return optimal_route(model, config)
+
+
+def exact_motion(model, t, q, qd, qdd):
+    """Torques (N m, by model.rnea) and ZMP (m, by model.zmp) sample by sample."""
+    tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    zmp = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    return tau, zmp
+
+
+def lost_energy(t, tau):
+    """Eq. 8, (1/T) int tau^T tau dt, by the trapezoid rule."""
+    return float(np.trapezoid(np.sum(tau**2, axis=1), t) / (t[-1] - t[0]))
+
+
+def learner_hip(model, ankle, knee):
+    """The learner's torso rule written out (standup/sim.py hip_command, 'blend')."""
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    p_c, p_s = model.torso_pitch(crouch), model.torso_pitch(stand)
+    progress = np.clip((crouch[1] - knee) / (crouch[1] - stand[1]), 0, 1)
+    return -(ankle + knee) - ((1 - progress) * p_c + progress * p_s)
+
+
+def feasible(model, config, t, q, qd, qdd, tol=1e-7):
+    """Every constraint of the problem at every sample, computed independently of the solver."""
+    bounds = problem_bounds(model, config)
+    tau, zmp = exact_motion(model, t, q, qd, qdd)
+    chord = np.diff(q, axis=0) / np.diff(t)[:, None]
+    return bool(np.all(q >= bounds.lower - tol) and np.all(q <= bounds.upper + tol)
+                and np.all(np.abs(qd) <= bounds.velocity + tol) and np.all(np.abs(chord) <= bounds.velocity + tol)
+                and np.all(np.abs(tau) <= bounds.effort + tol)
+                and np.all(zmp >= bounds.zmp_lo - tol) and np.all(zmp <= bounds.zmp_hi + tol))
+
+
+# ------------------------------------------------------------------------------------ fast tests
+def test_saving_fraction_is_the_share_of_the_possible_saving():
+    assert saving_fraction(4.0, 3.0, 2.0) == pytest.approx(0.5)
+    assert saving_fraction(4.0, 2.0, 2.0) == pytest.approx(1.0)
+    assert saving_fraction(4.0, 4.0, 2.0) == pytest.approx(0.0)
+    assert saving_fraction(4.0, 5.0, 2.0) == pytest.approx(-0.5)
+    assert math.isnan(saving_fraction(4.0, 3.0, 4.0))  # nothing to save
+    assert math.isnan(saving_fraction(1.0, 3.0, 2.0))  # the optimum is worse on this quantity
+
+
+def test_torque_and_wrench_jacobians_match_finite_differences(model):
+    problem = StandUpProblem(model, 2.0, 6, 0.1)
+    rng = np.random.default_rng(0)
+    x = problem.initial_guess() + 0.05 * rng.standard_normal(problem.nx)
+    tau, wrench, dtau, dwrench = problem.dynamics(x, jacobian=True)
+    h = 1e-6
+    for i in range(problem.nx):
+        e = np.zeros(problem.nx)
+        e[i] = h
+        tp, wp = problem.dynamics(x + e)
+        tm, wm = problem.dynamics(x - e)
+        np.testing.assert_allclose(dtau[:, :, i], (tp - tm) / (2 * h), atol=1e-5)
+        np.testing.assert_allclose(dwrench[:, :, i], (wp - wm) / (2 * h), atol=1e-4)
+    # and the values themselves are Pinocchio's fixed-base torques and the model's ZMP
+    traj = problem.trajectory(x)
+    ref_tau, ref_zmp = exact_motion(model, traj.t, traj.q, traj.qd, traj.qdd)
+    np.testing.assert_allclose(tau, ref_tau, atol=1e-10)
+    np.testing.assert_allclose(-wrench[:, 1] / wrench[:, 0], ref_zmp, atol=1e-12)
+
+
+def test_hip_follows_the_learners_torso_rule_and_the_ends_rest_in_crouch_and_stand(model):
+    problem = StandUpProblem(model, 2.0, 6, 0.05)
+    x = problem.initial_guess() + 0.1 * np.random.default_rng(1).standard_normal(problem.nx)
+    traj = problem.trajectory(x)
+    np.testing.assert_allclose(traj.q[:, 2], learner_hip(model, traj.q[:, 0], traj.q[:, 1]), atol=1e-9)
+    h = 1e-6  # the hip's rates are the rule's rates
+    later = problem.trajectory(x, problem.t[1:-1] + h).q[:, 2]
+    earlier = problem.trajectory(x, problem.t[1:-1] - h).q[:, 2]
+    np.testing.assert_allclose(traj.qd[1:-1, 2], (later - earlier) / (2 * h), atol=1e-5)
+    np.testing.assert_allclose(traj.q[0], model.posture("crouch"), atol=1e-12)
+    np.testing.assert_allclose(traj.q[-1], model.posture("stand"), atol=1e-12)
+    np.testing.assert_allclose(traj.qd[[0, -1]], 0, atol=1e-12)
+    np.testing.assert_allclose(traj.qdd[[0, -1]], 0, atol=1e-10)
+
+
+# ------------------------------------------------------------------------------------ the optimum
+@pytest.mark.slow
+def test_solver_converges_and_every_sample_of_the_route_is_feasible(model, config, solved):
+    assert solved.success, solved.status
+    assert solved.iterations and solved.iterations[-1]["constraint_violation"] < 1e-6
+    route, problem = solved.route, solved.problem
+    assert route.t[1] == pytest.approx(0.01) and route.duration_s == pytest.approx(4.0)
+    traj = problem.trajectory(solved.x, route.t)
+    np.testing.assert_allclose(traj.q, route.q, atol=0)
+    assert feasible(model, config, route.t, traj.q, traj.qd, traj.qdd)
+    lo, hi = position_bounds(model, config)
+    assert np.all(route.q >= lo) and np.all(route.q <= hi)
+
+
+@pytest.mark.slow
+def test_optimum_passes_standup_check(model, config, solved):
+    report = check_route(solved.route, model, config)
+    assert report.passed, [r.detail for r in report.failed]
+
+
+@pytest.mark.slow
+def test_optimum_costs_less_than_the_stock_routine(model, config, solved):
+    # the solver's own cost equals an independent Eq. 8 on the same samples
+    traj = solved.trajectory
+    tau, _ = exact_motion(model, traj.t, traj.q, traj.qd, traj.qdd)
+    assert solved.objective_value == pytest.approx(lost_energy(traj.t, tau), rel=1e-9)
+    stock = stock_routine(model, 4.0, 0.01)
+    ev = {name: evaluate_motion(model, motion_from_route(r, config, name), config).metrics["total"]["lost_energy"]
+          for name, r in (("stock", stock), ("optimal", solved.route))}
+    assert ev["optimal"] < ev["stock"]
+
+
+@pytest.mark.slow
+def test_random_feasible_perturbations_of_the_optimum_cost_more(model, config, solved):
+    """Perturb, re-check feasibility (halving a perturbation until it is feasible), compare Eq. 8.
+    The optimum rides its velocity and torque limits while it rises, so a random change of the whole
+    motion usually breaks one; half the trials move only a window of the motion."""
+    problem, x0 = solved.problem, solved.x
+    base = solved.objective_value
+    t, T = problem.t, problem.duration_s
+    rng = np.random.default_rng(7)
+    h = T / problem.intervals
+    support_start = (problem.free - 5) * h  # control point i's B-spline covers [(i - 5) h, (i + 1) h]
+    support_end = (problem.free + 1) * h
+    costs = []
+    for trial in range(16):
+        a, length = rng.uniform(0.0, T - 0.5), rng.uniform(0.4, 1.0)
+        window = trial % 2 == 1
+        if trial % 4 < 2:  # in the solver's own space: move the spline control points
+            dx = rng.standard_normal(problem.nx) * 0.02
+            if window:
+                inside = (support_start >= a) & (support_end <= a + length)
+                dx *= np.tile(inside, 2)
+            candidate = lambda s: (lambda tr: (tr.q, tr.qd, tr.qdd))(problem.trajectory(x0 + s * dx))  # noqa: E731
+        else:  # outside it: smooth bumps that vanish with their rates at the window's (or motion's) ends
+            c = rng.standard_normal((2, 3)) * 0.03
+            span = (a, min(a + length, T)) if window else (0.0, T)
+            traj0 = problem.trajectory(x0)
+            candidate = lambda s: bumped(model, traj0, c * s, span)  # noqa: E731
+        scale = 1.0
+        for _ in range(10):
+            q, qd, qdd = candidate(scale)
+            if feasible(model, config, t, q, qd, qdd, tol=1e-8):
+                break
+            scale /= 2
+        else:
+            continue
+        tau, _ = exact_motion(model, t, q, qd, qdd)
+        costs.append((trial, scale, lost_energy(t, tau)))
+    assert len(costs) >= 8, costs
+    for trial, scale, cost in costs:
+        assert cost >= base * (1 - 1e-9), (trial, scale, cost, base)
+
+
+def bumped(model, traj, coeffs, span):
+    """The trajectory plus, on ankle and knee, sin^3(pi u) * sum_m c_m sin(m pi u) with u running over
+    ``span`` (s) (zero value, velocity and acceleration at its ends, nothing outside); the hip follows
+    the torso rule. Rates by the chain rule, exactly."""
+    a, b = span
+    L = b - a
+    u = np.clip((traj.t - a) / L, 0.0, 1.0)
+    m = np.arange(1, coeffs.shape[1] + 1)[:, None]
+    s, c = np.sin(np.pi * u), np.cos(np.pi * u)
+    w, dw, ddw = s**3, 3 * s**2 * c * np.pi, (6 * s * c**2 - 3 * s**3) * np.pi**2
+    g = np.sin(m * np.pi * u)
+    dg = m * np.pi * np.cos(m * np.pi * u)
+    ddg = -(m * np.pi) ** 2 * g
+    d0 = coeffs @ (w * g)
+    d1 = coeffs @ (dw * g + w * dg) / L
+    d2 = coeffs @ (ddw * g + 2 * dw * dg + w * ddg) / L**2
+    q, qd, qdd = traj.q.copy(), traj.qd.copy(), traj.qdd.copy()
+    for j in (0, 1):
+        q[:, j] += d0[j]
+        qd[:, j] += d1[j]
+        qdd[:, j] += d2[j]
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    slope = (model.torso_pitch(stand) - model.torso_pitch(crouch)) / (crouch[1] - stand[1])
+    q[:, 2] = learner_hip(model, q[:, 0], q[:, 1])
+    qd[:, 2] = -qd[:, 0] - (1 - slope) * qd[:, 1]
+    qdd[:, 2] = -qdd[:, 0] - (1 - slope) * qdd[:, 1]
+    return q, qd, qdd
+
+
+@pytest.mark.slow
+def test_a_refined_time_grid_changes_the_cost_by_less_than_one_percent(model):
+    """The default grid (25 ms knots, 10 ms samples) against one twice as fine. (The test's coarse
+    50 ms knots are 1-2 % off: the optimum rises at the knee's velocity limit, see docs/optimal.md.)"""
+    default = load_config()
+    refined = with_optimal(default, knot_spacing_s=default["optimal"]["knot_spacing_s"] / 2,
+                           sample_dt_s=default["optimal"]["sample_dt_s"] / 2)
+    results = [optimal_route(model, c) for c in (default, refined)]
+    assert all(r.success for r in results)
+    own = [r.objective_value for r in results]
+    assert abs(own[0] - own[1]) / own[1] < 0.01
+    # both judged on the same 2.5 ms grid by an independent Eq. 8
+    t = np.linspace(0, 4.0, 1601)
+    costs = []
+    for res in results:
+        tr = res.problem.trajectory(res.x, t)
+        tau, _ = exact_motion(model, t, tr.q, tr.qd, tr.qdd)
+        costs.append(lost_energy(t, tau))
+    assert abs(costs[0] - costs[1]) / costs[1] < 0.01
+
+
+@pytest.mark.slow
+def test_optimum_costs_less_than_a_learned_route(model, config, solved):
+    from standup.learning import learn
+    from standup.resample import route_4s
+
+    result = learn(model, config, seed=3, episodes=200)
+    learned = route_4s(result.greedy_route, model, config)
+    e = {name: evaluate_motion(model, motion_from_route(r, config, name), config).metrics["total"]["lost_energy"]
+         for name, r in (("learned", learned), ("optimal", solved.route))}
+    assert e["optimal"] < e["learned"]
+
+
+# ------------------------------------------------------------------------------------ command line
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("optimal") / "run"
+    cfg = out.parent / "coarse.toml"
+    cfg.write_text("[optimal]\n" + "".join(f"{k} = {v}\n" for k, v in COARSE.items()))
+    code = main(["optimal", "--config", str(cfg), "--out", str(out)])
+    return code, out, cfg
+
+
+@pytest.mark.slow
+def test_cli_writes_route_log_and_summary(model, cli_run):
+    code, out, _ = cli_run
+    assert code == 0
+    for f in ("route.csv", "convergence.csv", "ipopt.log", "summary.json", "config.toml", "optimal.png"):
+        assert (out / f).is_file(), f
+    route = read_route_csv(out / "route.csv")
+    assert len(route) == 401 and np.allclose(np.diff(route.t), 0.01)
+    rows = list(csv.DictReader(open(out / "convergence.csv")))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"] and len(rows) == summary["iterations"] + 1
+    assert float(rows[-1]["cost"]) == pytest.approx(summary["objective_value"], rel=1e-9)
+    assert summary["lost_energy"]["total"] < summary["stock_lost_energy"]["total"]
+    assert "Number of Iterations" in (out / "ipopt.log").read_text()
+    assert main(["check", str(out / "route.csv")]) == 0
+
+
+@pytest.mark.slow
+def test_cli_refuses_an_earlier_run_and_bad_options(cli_run, tmp_path, capsys):
+    code, out, cfg = cli_run
+    assert main(["optimal", "--config", str(cfg), "--out", str(out)]) == 2
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[optimal]\nknot_spacing = 0.1\n")
+    assert main(["optimal", "--config", str(bad), "--out", str(tmp_path / "x")]) == 2
+    assert "optimal.knot_spacing" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["optimal", "--objective", "speed", "--out", str(tmp_path / "y")])
+    assert exc.value.code == 2
+    assert main(["optimal", "--config", str(cfg), "--duration", "4.005", "--out", str(tmp_path / "z")]) == 2
+
+
+@pytest.mark.slow
+def test_evaluate_reports_the_optimum_as_a_third_column(model, cli_run, tmp_path):
+    _, out, _ = cli_run
+    stock_csv = tmp_path / "stock.csv"
+    write_route_csv(stock_csv, stock_routine(model))
+    # a routine halfway (in lost energy) is not needed: the optimum itself achieves all, stock none
+    for routine, expected in ((out / "route.csv", 1.0), (stock_csv, 0.0)):
+        ev_out = tmp_path / f"eval_{expected}"
+        assert main(["evaluate", str(routine), "--optimal", str(out / "route.csv"), "--out", str(ev_out)]) == 0
+        metrics = json.loads((ev_out / "metrics.json").read_text())
+        assert metrics["saving_fraction"]["total"]["lost_energy"] == pytest.approx(expected, abs=1e-9)
+        assert metrics["optimal"]["total"]["lost_energy"] < metrics["baseline"]["total"]["lost_energy"]
+        assert "## Against the optimum" in (ev_out / "report.md").read_text()
+    assert main(["evaluate", str(stock_csv), "--optimal", "none", "--out", str(tmp_path / "plain")]) == 0
+    assert "saving_fraction" not in json.loads((tmp_path / "plain" / "metrics.json").read_text())
