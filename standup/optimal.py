@@ -284,6 +284,7 @@ class OptimalResult:
     x: np.ndarray | None = None
     problem: StandUpProblem | None = None
     bounds: Bounds | None = None
+    electrical_power_w: float | None = None  # mean electrical input power (W), DC motor model, on the grid
 
 
 def _dynamics_function(problem: StandUpProblem, on_eval=None):
@@ -426,7 +427,7 @@ def _gauss_newton_hessian(problem: StandUpProblem):
 
 
 def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str = "lost-energy",
-          electrical=None, log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
+          electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
     ``electrical``: a callable (tau (N, 3) casadi, qd (N, 3) array-like casadi) -> casadi power (N,) in W,
@@ -491,7 +492,7 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
         opts["ipopt.hessian_approximation"] = "limited-memory"
         opts["ipopt.limited_memory_max_history"] = section["lbfgs_history"]
     solver = ca.nlpsol("standup_optimal", "ipopt", {"x": x, "f": cost, "g": ca.vertcat(*g)}, opts)
-    x0 = problem.initial_guess()
+    x0 = problem.initial_guess() if x0 is None else np.asarray(x0, dtype=float)
     try:
         sol = solver(x0=x0, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
     finally:
@@ -512,21 +513,63 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
 
 
 # ------------------------------------------------------------------------------------ public
+def electrical_power(config: dict):
+    """The electrical objective: a casadi map (tau (N, 3), qd (N, 3)) -> mean-power integrand (N,) in W,
+    V * sum_j I_j with the DC motor model of ``standup.electrical`` (``[electrical]``),
+    I_j = |tau_j| c + motors i0 min(1, |w_j| / still_speed), where |.| and min are smoothed by
+    ``[optimal] smoothing_torque_nm`` / ``smoothing_speed_rad_s`` so that IPOPT sees a smooth problem."""
+    import casadi as ca
+
+    from standup.electrical import DCMotorModel
+
+    motor = DCMotorModel.from_config(config)
+    voltage = config["electrical"]["voltage_v"]
+    eps_tau, eps_w = config["optimal"]["smoothing_torque_nm"], config["optimal"]["smoothing_speed_rad_s"]
+    c, i0, m, w_still = motor.amps_per_joint_nm(), motor.no_load_current_a, motor.motors_per_joint, motor.still_speed_rad_s
+
+    def power(tau, qd):
+        abs_tau = ca.sqrt(tau**2 + eps_tau**2)
+        s = ca.sqrt(qd**2 + eps_w**2) / w_still
+        moving = 0.5 * (1 + s - ca.sqrt((1 - s) ** 2 + (eps_w / w_still) ** 2))  # smooth min(1, s)
+        return voltage * ca.sum2(c * abs_tau + m * i0 * moving)
+
+    return power
+
+
+def electrical_power_of(config: dict, tau, qd) -> np.ndarray:
+    """Electrical power (W) per sample of joint torques and speeds (N, 3), unsmoothed DC motor model."""
+    from standup.electrical import DCMotorModel
+
+    motor = DCMotorModel.from_config(config)
+    return config["electrical"]["voltage_v"] * motor.joint_current(tau, qd).sum(axis=1)
+
+
 def optimal_route(model, config: dict, duration_s: float | None = None, objective: str | None = None,
-                  log_path: str | Path | None = None, progress: bool = False, electrical=None) -> OptimalResult:
+                  log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
     """Solve the optimal Crouch-to-Stand motion of ``duration_s`` (default ``[optimal] duration_s``) on
-    ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``."""
+    ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``.
+    ``objective`` "lost-energy" (Eq. 8) or "electrical" (mean electrical power through the DC motor
+    model, started from the lost-energy optimum)."""
     section = config["optimal"]
     duration_s = float(section["duration_s"] if duration_s is None else duration_s)
     objective = section["objective"] if objective is None else objective
-    intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
+    if objective not in ("lost-energy", "electrical"):
+        raise InputError("--objective", f"unknown objective '{objective}'")
     if config.get("sim", {}).get("torso_pitch", "blend") != "blend":
         raise InputError("sim.torso_pitch", "the optimum needs the 'blend' torso rule: NAO's Crouch and Stand are not "
                                             "upright, so a torso held at pitch 0 cannot start and end at rest in them")
+    intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
     problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"], section["route_dt_s"])
     bounds = problem_bounds(model, config)
-    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress)
+    x0 = None
+    if objective == "electrical":
+        first = solve(problem, bounds, section, "lost-energy", progress=progress)
+        x0 = first.x
+    result = solve(problem, bounds, section, objective, electrical=electrical_power(config) if objective == "electrical"
+                   else None, log_path=log_path, progress=progress, x0=x0)
     result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
+    result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
+                                      / problem.duration_s)
     return result
 
 
@@ -569,6 +612,7 @@ def summarize(result: OptimalResult, model, stock_tau, **extra) -> dict:
         "lost_energy": per_joint(result.lost_energy),
         "stock_lost_energy": per_joint(stock),
         "saving_vs_stock_pct": float(100.0 * (1.0 - result.lost_energy.sum() / stock.sum())),
+        "electrical_power_w": result.electrical_power_w,
         "peak_abs_torque_nm": per_joint(np.abs(result.torques).max(axis=0)),
         "peak_abs_velocity_rad_s": per_joint(np.abs(traj.qd).max(axis=0)),
         "min_zmp_margin_m": float(margin.min()),
