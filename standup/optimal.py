@@ -491,6 +491,14 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
     else:
         opts["ipopt.hessian_approximation"] = "limited-memory"
         opts["ipopt.limited_memory_max_history"] = section["lbfgs_history"]
+    if objective == "electrical":  # L-BFGS on a nearly non-smooth cost: stop at IPOPT's acceptable level
+        opts["ipopt.acceptable_tol"] = section["acceptable_tolerance"]
+        opts["ipopt.acceptable_obj_change_tol"] = section["acceptable_cost_change"]
+        opts["ipopt.acceptable_iter"] = 5
+    if x0 is not None:  # a warm start: keep the barrier small so the first steps stay near it
+        opts["ipopt.mu_init"] = section["warm_start_mu"]
+        opts["ipopt.mu_strategy"] = "monotone"
+        opts["ipopt.warm_start_init_point"] = "yes"
     solver = ca.nlpsol("standup_optimal", "ipopt", {"x": x, "f": cost, "g": ca.vertcat(*g)}, opts)
     x0 = problem.initial_guess() if x0 is None else np.asarray(x0, dtype=float)
     try:
