@@ -384,9 +384,10 @@ def _to_casadi(matrix):
     return ca.DM(_casadi_sparsity(m), m.data)
 
 
-def _gauss_newton_hessian(problem: StandUpProblem):
-    """A casadi Function x -> 2 sum_k w_k J_k^T J_k / T (nx, nx), J_k = d tau_k / dx: the Gauss-Newton
-    Hessian of Eq. 8 (exact up to the torques' own curvature, which vanishes at a zero-residual fit)."""
+def _gauss_newton_hessian(problem: StandUpProblem, curvature=None):
+    """A casadi Function x -> sum_k w_k J_k^T diag(c_k) J_k / T (nx, nx), J_k = d tau_k / dx and c_k the
+    second derivative of the cost integrand in the torques (``curvature(tau)`` (N, 3); Eq. 8: 2): the
+    (generalized) Gauss-Newton Hessian, which leaves out only the torques' own curvature."""
     import casadi as ca
 
     n = problem.n
@@ -416,9 +417,10 @@ def _gauss_newton_hessian(problem: StandUpProblem):
             return hess_sparsity
 
         def eval(self, arg):
-            _, _, dtau, _ = problem.dynamics(np.asarray(arg[0]).ravel(), jacobian=True)
+            tau, _, dtau, _ = problem.dynamics(np.asarray(arg[0]).ravel(), jacobian=True)
             w = problem.weights / problem.duration_s
-            flat = (dtau * np.sqrt(2.0 * w)[:, None, None]).reshape(-1, problem.nx)
+            c = np.full_like(tau, 2.0) if curvature is None else curvature(tau)
+            flat = (dtau * np.sqrt(w[:, None] * c)[:, :, None]).reshape(-1, problem.nx)
             jac = sparse.csr_matrix((flat[rows_nz, cols_nz], (rows_nz, cols_nz)), shape=flat.shape)
             hess = sparse.csc_matrix(jac.T @ jac)
             return [ca.DM(hess_sparsity, np.asarray(hess[nz_rows, nz_cols]).ravel())]
@@ -430,8 +432,7 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
           electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
-    ``electrical``: a callable (tau (N, 3) casadi, qd (N, 3) array-like casadi) -> casadi power (N,) in W,
-    needed for ``objective="electrical"``.
+    ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``.
     """
     import casadi as ca
     from tqdm import tqdm
@@ -452,7 +453,8 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
     elif objective == "electrical":
         if electrical is None:
             raise InputError("--objective", "electrical needs the DC motor model (standup.electrical)")
-        cost = ca.dot(w, electrical(tau, ca.horzcat(*qd)))
+        torque_part, speed_part = electrical.power(tau, ca.horzcat(*qd))
+        cost = ca.dot(w, torque_part) + ca.dot(w, speed_part)
     else:
         raise InputError("--objective", f"unknown objective '{objective}'")
     inf = np.inf
@@ -489,8 +491,13 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
                                        [ca.triu(lam_f * hessian(x))],
                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
     else:
-        opts["ipopt.hessian_approximation"] = "limited-memory"
-        opts["ipopt.limited_memory_max_history"] = section["lbfgs_history"]
+        # generalized Gauss-Newton for the torque term, casadi's exact Hessian for the speed term
+        hessian = _gauss_newton_hessian(problem, electrical.curvature)
+        lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", sum(len(b) for b in lbg))
+        speed_hessian = ca.hessian(ca.dot(w, speed_part), x)[0]
+        opts["hess_lag"] = ca.Function("nlp_hess_l", [x, ca.MX.sym("p", 0), lam_f, lam_g],
+                                       [ca.triu(lam_f * (hessian(x) + speed_hessian))],
+                                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
     if objective == "electrical":  # L-BFGS on a nearly non-smooth cost: stop at IPOPT's acceptable level
         opts["ipopt.acceptable_tol"] = section["acceptable_tolerance"]
         opts["ipopt.acceptable_obj_change_tol"] = section["acceptable_cost_change"]
@@ -521,27 +528,44 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
 
 
 # ------------------------------------------------------------------------------------ public
-def electrical_power(config: dict):
-    """The electrical objective: a casadi map (tau (N, 3), qd (N, 3)) -> mean-power integrand (N,) in W,
-    V * sum_j I_j with the DC motor model of ``standup.electrical`` (``[electrical]``),
-    I_j = |tau_j| c + motors i0 min(1, |w_j| / still_speed), where |.| and min are smoothed by
-    ``[optimal] smoothing_torque_nm`` / ``smoothing_speed_rad_s`` so that IPOPT sees a smooth problem."""
-    import casadi as ca
+@dataclass
+class ElectricalObjective:
+    """Mean electrical input power V * sum_j I_j with the DC motor model of ``standup.electrical``
+    (``[electrical]``): I_j = |tau_j| c + motors i0 min(1, |w_j| / still_speed). |tau| is smoothed as
+    sqrt(tau^2 + e^2) and min(1, s) with a rounded corner (``[optimal] smoothing_*``), so that IPOPT
+    sees a smooth problem."""
 
-    from standup.electrical import DCMotorModel
+    voltage_v: float
+    amps_per_nm: float  # c, A per N m of joint torque (both motors)
+    no_load_a: float  # motors * i0, A while the joint moves
+    still_speed_rad_s: float
+    eps_torque_nm: float
+    eps_speed_rad_s: float
 
-    motor = DCMotorModel.from_config(config)
-    voltage = config["electrical"]["voltage_v"]
-    eps_tau, eps_w = config["optimal"]["smoothing_torque_nm"], config["optimal"]["smoothing_speed_rad_s"]
-    c, i0, m, w_still = motor.amps_per_joint_nm(), motor.no_load_current_a, motor.motors_per_joint, motor.still_speed_rad_s
+    @classmethod
+    def from_config(cls, config: dict) -> "ElectricalObjective":
+        from standup.electrical import DCMotorModel
 
-    def power(tau, qd):
-        abs_tau = ca.sqrt(tau**2 + eps_tau**2)
-        s = ca.sqrt(qd**2 + eps_w**2) / w_still
-        moving = 0.5 * (1 + s - ca.sqrt((1 - s) ** 2 + (eps_w / w_still) ** 2))  # smooth min(1, s)
-        return voltage * ca.sum2(c * abs_tau + m * i0 * moving)
+        motor = DCMotorModel.from_config(config)
+        o = config["optimal"]
+        return cls(config["electrical"]["voltage_v"], motor.amps_per_joint_nm(),
+                   motor.motors_per_joint * motor.no_load_current_a, motor.still_speed_rad_s,
+                   o["smoothing_torque_nm"], o["smoothing_speed_rad_s"])
 
-    return power
+    def power(self, tau, qd):
+        """casadi (torque part, speed part) of the power (N,) in W for tau, qd (N, 3)."""
+        import casadi as ca
+
+        torque_part = self.voltage_v * self.amps_per_nm * ca.sum2(ca.sqrt(tau**2 + self.eps_torque_nm**2))
+        s = ca.sqrt(qd**2 + self.eps_speed_rad_s**2) / self.still_speed_rad_s
+        corner = self.eps_speed_rad_s / self.still_speed_rad_s
+        moving = 0.5 * (1 + s - ca.sqrt((1 - s) ** 2 + corner**2))  # smooth min(1, s)
+        return torque_part, self.voltage_v * self.no_load_a * ca.sum2(moving)
+
+    def curvature(self, tau) -> np.ndarray:
+        """d^2 (torque part) / d tau_j^2 (N, 3), W / (N m)^2."""
+        e2 = self.eps_torque_nm**2
+        return self.voltage_v * self.amps_per_nm * e2 / (np.asarray(tau) ** 2 + e2) ** 1.5
 
 
 def electrical_power_of(config: dict, tau, qd) -> np.ndarray:
@@ -573,8 +597,8 @@ def optimal_route(model, config: dict, duration_s: float | None = None, objectiv
     if objective == "electrical":
         first = solve(problem, bounds, section, "lost-energy", progress=progress)
         x0 = first.x
-    result = solve(problem, bounds, section, objective, electrical=electrical_power(config) if objective == "electrical"
-                   else None, log_path=log_path, progress=progress, x0=x0)
+    electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
+    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress, x0=x0)
     result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
     result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
                                       / problem.duration_s)

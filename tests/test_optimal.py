@@ -255,6 +255,33 @@ def test_optimum_costs_less_than_a_learned_route(model, config, solved):
     assert e["optimal"] < e["learned"]
 
 
+@pytest.mark.slow
+def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_less(model, config, solved):
+    from standup.electrical import DCMotorModel
+
+    electrical = optimal_route(model, config, objective="electrical")
+    assert electrical.success, electrical.status
+    motor = DCMotorModel.from_config(config)
+    volts = config["electrical"]["voltage_v"]
+
+    def judged(t, q, qd, qdd):
+        tau, _ = exact_motion(model, t, q, qd, qdd)
+        power = volts * motor.joint_current(tau, qd).sum(axis=1)
+        return float(np.trapezoid(power, t) / (t[-1] - t[0])), lost_energy(t, tau)
+
+    t = solved.problem.t
+    p_el, e_el = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(electrical.trajectory))
+    p_le, e_le = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(solved.trajectory))
+    from standup.optimal import stock_trajectory
+
+    st = stock_trajectory(model, t, 4.0)
+    p_st, _ = judged(t, st.q, st.qd, st.qdd)
+    assert p_el <= p_le < p_st
+    assert e_le <= e_el
+    assert electrical.electrical_power_w == pytest.approx(p_el, rel=1e-9)
+    assert feasible(model, config, t, electrical.trajectory.q, electrical.trajectory.qd, electrical.trajectory.qdd)
+
+
 # ------------------------------------------------------------------------------------ command line
 @pytest.fixture(scope="module")
 def cli_run(tmp_path_factory):
@@ -279,7 +306,15 @@ def test_cli_writes_route_log_and_summary(model, cli_run):
     assert float(rows[-1]["cost"]) == pytest.approx(summary["objective_value"], rel=1e-9)
     assert summary["lost_energy"]["total"] < summary["stock_lost_energy"]["total"]
     assert "Number of Iterations" in (out / "ipopt.log").read_text()
+
+
+@pytest.mark.slow
+def test_cli_route_passes_check_and_exports_for_naoqi(cli_run, tmp_path):
+    _, out, _ = cli_run
     assert main(["check", str(out / "route.csv")]) == 0
+    exported = tmp_path / "optimal.json"
+    assert main(["export", str(out / "route.csv"), "--format", "naoqi-json", "--out", str(exported)]) == 0
+    assert exported.stat().st_size > 0
 
 
 @pytest.mark.slow
