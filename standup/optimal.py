@@ -630,7 +630,7 @@ def summarize(result: OptimalResult, model, stock_tau, **extra) -> dict:
         "objective_value": result.objective_value,
         "duration_s": problem.duration_s,
         "solver": "IPOPT through casadi nlpsol; torques and ground wrench from Pinocchio RNEA with analytical "
-                  "derivatives (computeRNEADerivatives); Gauss-Newton Hessian for lost-energy, L-BFGS otherwise",
+                  "derivatives (computeRNEADerivatives); Gauss-Newton Hessian (generalized for electrical)",
         "status": result.status,
         "success": result.success,
         "iterations": max(len(result.iterations) - 1, 0),

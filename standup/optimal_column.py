@@ -36,14 +36,23 @@ def solve_optimal_route(model, config: dict, duration_s: float, progress: bool =
     return _SOLVED[key]
 
 
-def optimal_motion(spec: str | Path, model, config: dict, progress: bool = False):
+def optimal_motion(spec: str | Path, model, config: dict, progress: bool = False, notes: list | None = None):
     """The optimum as a Motion for ``write_comparison``: ``spec`` "auto" solves it for the compared
     routines' duration (``[evaluation] routine_duration_s``), a path reads a route CSV written by
-    ``standup optimal``; "none" gives None."""
+    ``standup optimal``; "none" gives None. With "auto", a solver that does not converge gives None
+    and a line in ``notes`` (the comparison then has two columns), and so does a configuration the
+    optimum cannot take (e.g. ``[sim] torso_pitch = "upright"``): a long reproduce run is not lost to it."""
+    from standup.exceptions import CheckFailed, InputError
+
     if str(spec) == "none":
         return None
     if str(spec) == "auto":
-        route = solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"], progress)
+        try:
+            route = solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"], progress)
+        except (CheckFailed, InputError) as exc:
+            if notes is not None:
+                notes.append(f"no optimal column: {exc}")
+            return None
     else:
         route = read_route_csv(spec)
     return motion_from_route(route, config, "optimal")

@@ -89,7 +89,7 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
 
     ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock_motion(model, cfg),
                                            header="# Evaluation: the learned 4 s routine against the stock routine",
-                                           optimal=optimal_motion("auto", model, cfg, progress=progress))
+                                           optimal=optimal_motion("auto", model, cfg, progress=progress, notes=notes))
     wall = time.perf_counter() - start
     summary = {
         "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,

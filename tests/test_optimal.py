@@ -15,7 +15,7 @@ from standup.config import load_config
 from standup.energy import evaluate_motion, motion_from_route
 from standup.model import SagittalModel
 from standup.optimal import StandUpProblem, optimal_route, problem_bounds, saving_fraction
-from standup.route import Route, read_route_csv, write_route_csv
+from standup.route import read_route_csv, write_route_csv
 from standup.routines import stock_routine
 
 #: A coarse grid for the tests (50 ms knots, 10 ms samples); the default is 25 ms knots.
@@ -117,6 +117,19 @@ def test_hip_follows_the_learners_torso_rule_and_the_ends_rest_in_crouch_and_sta
     np.testing.assert_allclose(traj.q[-1], model.posture("stand"), atol=1e-12)
     np.testing.assert_allclose(traj.qd[[0, -1]], 0, atol=1e-12)
     np.testing.assert_allclose(traj.qdd[[0, -1]], 0, atol=1e-10)
+
+
+def test_upright_torso_rule_is_refused_and_evaluate_keeps_two_columns(model, config):
+    from standup.exceptions import InputError
+    from standup.optimal_column import optimal_motion
+
+    upright = copy.deepcopy(config)
+    upright["sim"]["torso_pitch"] = "upright"
+    with pytest.raises(InputError, match="torso"):
+        optimal_route(model, upright)
+    notes = []
+    assert optimal_motion("auto", model, upright, notes=notes) is None
+    assert notes and "torso" in notes[0]
 
 
 # ------------------------------------------------------------------------------------ the optimum

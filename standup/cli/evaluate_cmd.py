@@ -35,10 +35,11 @@ def run(args) -> int:
     model = SagittalModel(args.urdf)
     routine = load_motion(args.route, model, config)
     baseline = load_motion(args.baseline, model, config)
-    optimal = optimal_motion(args.optimal, model, config, progress=True)
+    optimal_notes: list[str] = []
+    optimal = optimal_motion(args.optimal, model, config, progress=True, notes=optimal_notes)
     out = prepare_out_dir(args.out, args.force)
     ev_a, ev_b, metrics = write_comparison(out, model, config, routine, baseline, optimal=optimal)
-    for note in ev_a.metrics["notes"] + ev_b.metrics["notes"]:
+    for note in ev_a.metrics["notes"] + ev_b.metrics["notes"] + optimal_notes:
         print(f"note: {note}", file=sys.stderr)
     s = metrics["saving_pct"]["total"]
     print(f"{ev_a.motion.label} against {ev_b.motion.label}: electrical power saving {s['electrical_power_w']:+.2f} %, "
