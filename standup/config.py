@@ -25,6 +25,7 @@ CHOICES.update({
     "learning.trace_kind": ("replacing", "accumulating"),
 })
 CHOICES["optimal.objective"] = ("lost-energy", "electrical")  # optimal: what standup optimal minimises
+CHOICES["viz.compare_layout"] = ("ghost", "side")  # viz: how --compare draws the second routine
 
 
 def default_config() -> dict[str, Any]:

@@ -23,6 +23,7 @@ COMMANDS = [
     "analyze_log_cmd",
     "reproduce_cmd",
     "optimal_cmd",
+    "preview_cmd",
 ]
 
 
