@@ -322,12 +322,15 @@ def test_cli_writes_route_log_and_summary(model, cli_run):
 
 
 @pytest.mark.slow
-def test_cli_route_passes_check_and_exports_for_naoqi(cli_run, tmp_path):
+def test_cli_route_passes_check_exports_for_naoqi_and_previews(cli_run, tmp_path):
     _, out, _ = cli_run
     assert main(["check", str(out / "route.csv")]) == 0
     exported = tmp_path / "optimal.json"
     assert main(["export", str(out / "route.csv"), "--format", "naoqi-json", "--out", str(exported)]) == 0
     assert exported.stat().st_size > 0
+    page = tmp_path / "optimal.html"
+    assert main(["preview", str(out / "route.csv"), "--compare", "stock", "--html", str(page)]) == 0
+    assert page.stat().st_size > 0
 
 
 @pytest.mark.slow
