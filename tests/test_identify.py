@@ -47,7 +47,7 @@ KNOWN = {"ankle": (0.0098, 1.4), "knee": (0.0097, 0.9), "hip": (0.02, 1.5)}
 @pytest.mark.slow
 def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_path, capsys):
     """The simulated robot, held in the air, follows a multisine excitation of its leg pitch joints
-    around Crouch; its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
+    around Crouch (6 s, 0.15 rad); its log (10 ms, 0.5 mrad position noise) goes through `standup identify`."""
     overrides = {"motor": {j: {"omega_s": w, "zeta": z} for j, (w, z) in KNOWN.items()},
                  "sim_robot": {"position_noise_rad": 5e-4, "noise_seed": 7}}
     robot, server, url, client = start_sim(overrides)
@@ -57,15 +57,15 @@ def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_p
         crouch = nao_posture(robot.model, "crouch")
         motion, memory = client.service("ALMotion"), client.service("ALMemory")
         motion.setStiffnesses("Body", 1.0)
-        t = np.round(np.arange(0.01, 4.0 + 1e-9, 0.01), 10)
+        t = np.round(np.arange(0.01, 6.0 + 1e-9, 0.01), 10)
         names, angles = [], []
         for k, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
-            excitation = multisine(t, 0.1, seed=k)
+            excitation = multisine(t, 0.15, seed=k)
             for side in "LR":
                 names.append(side + joint)
                 angles.append((crouch[side + joint] + excitation).tolist())
         future = motion.angleInterpolation(names, angles, [t.tolist()] * len(names), True, _async=True)
-        rec = robot_client.sample_memory(memory, robot_client.record_keys(), 0.01, 420)
+        rec = robot_client.sample_memory(memory, robot_client.record_keys(), 0.01, 620)
         future.value()
     finally:
         client.close()
@@ -105,3 +105,19 @@ def test_paper_hip_is_flagged_unidentifiable_at_10_ms_but_its_lag_is_recovered()
     fit = fit_joint("hip", fine[::10], 0.5 + u[::10], y, load_config())
     assert fit.omega_rel_std > 0.1 and fit.zeta_rel_std > 0.1
     assert fit.lag_s == pytest.approx(2 * 4.95 * 0.0021, rel=0.01)
+
+
+def test_a_gap_in_the_log_does_not_bias_the_fit():
+    rng = np.random.default_rng(5)
+    fine = np.arange(0.0, 4.0, 0.001)
+    u = multisine(fine, 0.3, 2)
+    y = lsim(0.03, 0.7, fine, u) + 0.5
+    keep = np.ones(len(fine), bool)
+    keep[1800:2200] = False  # 0.4 s of the log lost while the command kept moving
+    sampled = keep.copy()
+    sampled[np.arange(len(fine)) % 10 != 0] = False
+    t = fine[sampled]
+    noisy = y[sampled] + rng.normal(0, 5e-4, sampled.sum())
+    fit = fit_joint("knee", t, 0.5 + u[sampled], noisy, load_config())
+    assert fit.gaps == 1 and fit.excluded == int(round(load_config()["identify"]["gap_settle_s"] / 0.01))
+    assert fit.omega_s == pytest.approx(0.03, rel=0.01) and fit.zeta == pytest.approx(0.7, rel=0.01)
