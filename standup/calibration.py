@@ -10,6 +10,7 @@ import os
 import shutil
 import statistics
 import tempfile
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -106,9 +107,11 @@ def learning_task(payload: dict, job: Job) -> dict:
 
     model = _worker_model(payload)
     config = config_with_params(payload["config"], job.params)
+    cpu_start = time.process_time()
     result = learn(model, config, job.seed)
     summary = {"reward": float(result.greedy_reward), "outcome": str(result.greedy_outcome),
-               "steps": int(result.steps_total), "wall_s": float(result.wall_s)}
+               "steps": int(result.steps_total), "wall_s": float(result.wall_s),
+               "cpu_s": time.process_time() - cpu_start}
     if payload["with_outputs"]:
         summary["result"] = result
     return summary
@@ -116,9 +119,12 @@ def learning_task(payload: dict, job: Job) -> dict:
 
 def run_record(job: Job, summary: dict) -> dict:
     """The JSON record stored for one finished run."""
-    return {"key": job.key, "params": job.params, "run": job.run, "seed": job.seed,
-            "reward": float(summary["reward"]), "outcome": str(summary["outcome"]),
-            "steps": int(summary["steps"]), "wall_s": float(summary["wall_s"])}
+    record = {"key": job.key, "params": job.params, "run": job.run, "seed": job.seed,
+              "reward": float(summary["reward"]), "outcome": str(summary["outcome"]),
+              "steps": int(summary["steps"]), "wall_s": float(summary["wall_s"])}
+    if "cpu_s" in summary:
+        record["cpu_s"] = float(summary["cpu_s"])  # CPU time of the worker for this run (s)
+    return record
 
 
 # --------------------------------------------------------------------------- calibration
@@ -210,12 +216,13 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
     description = {"stage": "calibration", "grid": grid.to_dict(), "runs": runs, "seed": base_seed,
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
     out_dir = Path(out_dir)
-    store = RunStore(out_dir, description).open()
-    atomic_write_text(out_dir / "config.toml", config_to_toml(config))
-    atomic_write_text(out_dir / "grid.toml", grid.to_toml())
-    jobs = calibration_jobs(grid, runs, base_seed)
-    engine = make_backend(backend, workers, address)
+    store = RunStore(out_dir, description)
+    engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
     try:
+        store.open()
+        atomic_write_text(out_dir / "config.toml", config_to_toml(config))
+        atomic_write_text(out_dir / "grid.toml", grid.to_toml())
+        jobs = calibration_jobs(grid, runs, base_seed)
         outcome = run_sweep(store, jobs, engine, task, payload, on_result=run_record,
                             progress="calibrate" if progress else False)
     finally:
@@ -333,8 +340,7 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
     description = {"stage": "best", "params": params, "runs": runs, "seed": base_seed,
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
     out_dir = Path(out_dir)
-    store = RunStore(out_dir, description).open()
-    atomic_write_text(out_dir / "config.toml", config_to_toml(run_config))
+    store = RunStore(out_dir, description)
 
     def on_result(job: Job, summary: dict) -> dict:
         run_dir = store.runs_dir / job.key
@@ -342,8 +348,10 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
             _replace_dir(run_dir, lambda tmp: write_outputs(summary["result"], tmp, model, run_config))
         return run_record(job, summary)
 
-    engine = make_backend(backend, workers, address)
+    engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
     try:
+        store.open()
+        atomic_write_text(out_dir / "config.toml", config_to_toml(run_config))
         outcome = run_sweep(store, best_jobs(params, runs, base_seed), engine, task, payload, on_result,
                             progress="best" if progress else False)
     finally:
