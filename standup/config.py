@@ -24,6 +24,7 @@ CHOICES.update({
     "sim.command_hold": ("ramp", "step"),
     "learning.trace_kind": ("replacing", "accumulating"),
 })
+CHOICES["optimal.objective"] = ("lost-energy", "electrical")  # optimal: what standup optimal minimises
 CHOICES["viz.compare_layout"] = ("ghost", "side")  # viz: how --compare draws the second routine
 
 

@@ -18,6 +18,7 @@ COMMANDS = [
     "reproduce_cmd",
     "evaluate_cmd",
     "analyze_log_cmd",
+    "optimal_cmd",
     "check_cmd",
     "preview_cmd",
     "export_cmd",
