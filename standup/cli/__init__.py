@@ -35,18 +35,29 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_name(module: str) -> str:
+    """The sub-command a module provides: ``analyze_log_cmd`` -> ``analyze-log``."""
+    return module.removesuffix("_cmd").replace("_", "-")
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser with every sub-command, or with just ``only`` (so a command imports only its own
+    modules: ``standup model`` need not load matplotlib, numba or casadi)."""
     parser = _Parser(prog="standup", description="Power-aware humanoid stand-up: model, learn, evaluate, check, send.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     for name in COMMANDS:
-        importlib.import_module(f"standup.cli.{name}").add_parser(sub)
+        if only is None or command_name(name) == only:
+            importlib.import_module(f"standup.cli.{name}").add_parser(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (0 ok, 1 a check said no, 2 bad input)."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    first = argv[0] if argv else None
+    only = first if first in {command_name(m) for m in COMMANDS} else None
+    args = build_parser(only).parse_args(argv)
     try:
         code = args.func(args)
     except InputError as exc:
