@@ -91,6 +91,7 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     motion = motion_from_route(routine, cfg, "Q-learning")
     ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock_motion(model, cfg),
                                            header="# Evaluation: the learned 4 s routine against the stock routine")
+    notes += balance_notes(ev_a.metrics, learned.duration_s, routine.duration_s)
     wall = time.perf_counter() - start
     summary = {
         "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,
@@ -103,6 +104,16 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_text(out / "report.md", reproduce_markdown(metrics, summary))
     return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
+
+
+def balance_notes(routine_metrics: dict, learned_s: float, routine_s: float) -> list[str]:
+    """A warning when the evaluated routine's ZMP leaves the sole (the robot would tip)."""
+    margin = routine_metrics["zmp"]["min_margin_m"]
+    if margin >= 0:
+        return []
+    return [f"the {routine_s:g} s routine's ZMP leaves the sole by {-margin * 1000:.1f} mm (the learned route lasted "
+            f"{learned_s:.2f} s and was retimed to {routine_s:g} s): in this model it would tip; check it before "
+            "sending it to a robot"]
 
 
 def _pct(x) -> str:
