@@ -52,3 +52,10 @@ def test_reproduce_quick_runs_the_whole_chain_and_reports_beside_the_paper(tmp_p
     for f in ("route_learned.csv", "route_4s.csv", "evaluation/metrics.json", "evaluation/fig9_com.png"):
         assert (out / f).is_file(), f
     assert "saving" in capsys.readouterr().out
+
+
+def test_a_routine_whose_zmp_leaves_the_sole_gets_a_warning():
+    from standup.reproduce import balance_notes
+    assert balance_notes({"zmp": {"min_margin_m": 0.004}}, 5.1, 4.0) == []
+    notes = balance_notes({"zmp": {"min_margin_m": -0.0103}}, 5.1, 4.0)
+    assert len(notes) == 1 and "10.3 mm" in notes[0] and "5.10 s" in notes[0]
