@@ -72,17 +72,12 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
                           progress=progress)
     best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
                     progress=progress, calibrated_with=config_fingerprint(learn_cfg))
-    winner = next(r for r in best.records if r["run"] == best.winner_run)
     notes = list(best.warnings)
-    # Learning is reproducible from its seed: run the winner again here to hold its greedy route.
-    result = learn(model, config_with_params(learn_cfg, best.params), winner["seed"])
-    if abs(result.greedy_reward - winner["reward"]) > 1e-9:
-        notes.append(f"re-running the winner gave reward {result.greedy_reward} instead of {winner['reward']}")
+    winner, result, routine, paper_pick = select_winner(model, cfg, learn_cfg, best, notes)
     if result.greedy_outcome != "stood":
         notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
                      "compares a failed motion with the stock routine")
     learned = result.greedy_route
-    routine = route_4s(learned, model, cfg)
     if abs(routine.duration_s - cfg["evaluation"]["routine_duration_s"]) > 1e-9:
         notes.append(f"the resampled routine lasts {routine.duration_s} s but the stock routine "
                      f"{cfg['evaluation']['routine_duration_s']} s ([resample] vs [evaluation])")
@@ -99,7 +94,9 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     summary = {
         "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,
         "calibration_sets": len(grid), "runs_per_set": cal.runs_per_set, "best_runs": len(best.records),
-        "winner_run": best.winner_run, "winner_seed": winner["seed"], "winner_reward": winner["reward"],
+        "winner_run": winner["run"], "winner_seed": winner["seed"], "winner_reward": winner["reward"],
+        "paper_pick_run": paper_pick["run"], "paper_pick_reward": paper_pick["reward"],
+        "selection": "highest reward passing standup check" if cfg["reproduce"]["require_check"] else "highest reward",
         "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
         "wall_s": wall, "notes": notes,
     }
@@ -107,6 +104,46 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_text(out / "report.md", reproduce_markdown(metrics, summary))
     return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
+
+
+def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
+    """The run whose route becomes the routine: (record, LearningResult, 4 s routine, the paper's pick).
+
+    The paper keeps the highest reward. With ``[reproduce] require_check`` we keep the highest-reward
+    run whose 4 s routine passes ``standup check`` (runs are re-learned from their seeds, which is
+    bit-for-bit reproducible); if none passes, the paper's pick, with a note.
+    """
+    from standup.calibration import config_with_params
+    from standup.checks import check_route
+    from standup.learning import learn
+    from standup.resample import route_4s
+
+    params_cfg = config_with_params(learn_cfg, best.params)
+    ranked = sorted(best.records, key=lambda r: (-r["reward"], r["run"]))
+    paper_pick = next(r for r in best.records if r["run"] == best.winner_run)
+    first = None
+    for record in ranked:
+        result = learn(model, params_cfg, record["seed"])
+        if abs(result.greedy_reward - record["reward"]) > 1e-9:
+            notes.append(f"re-running run {record['run']} gave reward {result.greedy_reward} instead of {record['reward']}")
+        routine = route_4s(result.greedy_route, model, cfg)
+        first = first or (record, result, routine)
+        if not cfg["reproduce"]["require_check"]:
+            break
+        report = check_route(routine, model, cfg)
+        if report.passed:
+            if record is not paper_pick:
+                failed = ", ".join(r.name for r in check_route(first[2], model, cfg).failed)
+                notes.append(f"the highest-reward run {paper_pick['run']} (reward {paper_pick['reward']:.3f}) fails "
+                             f"standup check on its 4 s routine ({failed}); kept run {record['run']} "
+                             f"(reward {record['reward']:.3f}), the best that passes")
+            return record, result, routine, paper_pick
+        if result.greedy_outcome != "stood":
+            break
+    if cfg["reproduce"]["require_check"]:
+        notes.append("no run of the best set that stood up has a 4 s routine passing standup check; "
+                     "kept the highest reward (the paper's rule): do not send it to a robot")
+    return (*first, paper_pick)
 
 
 def balance_notes(routine_metrics: dict, learned_s: float, routine_s: float) -> list[str]:

@@ -59,3 +59,37 @@ def test_a_routine_whose_zmp_leaves_the_sole_gets_a_warning():
     assert balance_notes({"zmp": {"min_margin_m": 0.004}}, 5.1, 4.0) == []
     notes = balance_notes({"zmp": {"min_margin_m": -0.0103}}, 5.1, 4.0)
     assert len(notes) == 1 and "10.3 mm" in notes[0] and "5.10 s" in notes[0]
+
+
+@pytest.mark.slow
+def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
+    from types import SimpleNamespace
+
+    from standup.calibration import config_with_params
+    from standup.checks import check_route
+    from standup.learning import learn
+    from standup.model import SagittalModel
+    from standup.resample import route_4s
+    from standup.reproduce import select_winner
+
+    model, cfg = SagittalModel(), quick_config(load_config())
+    params = {"learning_rate": 0.3, "trace_decay": 0.8, "epsilon_half_life_episodes": 1125.0}
+    records, passing = [], {}
+    for run, seed in enumerate((11, 12, 13, 14)):
+        result = learn(model, config_with_params(cfg, params), seed)
+        records.append({"run": run, "seed": seed, "reward": result.greedy_reward})
+        passing[run] = check_route(route_4s(result.greedy_route, model, cfg), model, cfg).passed
+    best = SimpleNamespace(params=params, records=records, warnings=[],
+                           winner_run=max(records, key=lambda r: r["reward"])["run"])
+    notes = []
+    chosen, result, routine, paper_pick = select_winner(model, cfg, cfg, best, notes)
+    assert paper_pick["run"] == best.winner_run
+    good = [r for r in records if passing[r["run"]]]
+    if good:
+        assert chosen["reward"] == max(r["reward"] for r in good)
+        assert check_route(routine, model, cfg).passed
+    else:
+        assert chosen is paper_pick and any("do not send" in n for n in notes)
+    cfg_literal = {**cfg, "reproduce": {**cfg["reproduce"], "require_check": False}}
+    chosen, _, _, _ = select_winner(model, cfg_literal, cfg, best, [])
+    assert chosen is paper_pick
