@@ -57,10 +57,8 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
     stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
     (``quick`` applies ``[reproduce.quick]``). Everything goes under ``out_dir``."""
-    from standup.calibration import config_fingerprint, config_with_params, run_best, run_calibration
+    from standup.calibration import config_fingerprint, run_best, run_calibration
     from standup.grid import grid_from_mapping
-    from standup.learning import learn
-    from standup.resample import route_4s
 
     start = time.perf_counter()
     out = Path(out_dir)

@@ -14,6 +14,22 @@ REPO = Path(__file__).resolve().parents[1]
 REFERENCE_PARAMS = REPO / "urdf" / "nao_v5_params.json"
 
 
+@pytest.fixture(scope="module")
+def model():
+    """The bundled NAO model (one per test module)."""
+    from standup.model import SagittalModel
+
+    return SagittalModel()
+
+
+@pytest.fixture(scope="module")
+def config():
+    """The packaged default configuration."""
+    from standup.config import load_config
+
+    return load_config()
+
+
 @pytest.fixture(scope="session")
 def nao():
     from standup.model import SagittalModel

@@ -6,20 +6,8 @@ import pytest
 
 from standup.checks import check_route, position_bounds
 from standup.cli import main
-from standup.config import load_config
-from standup.model import SagittalModel
 from standup.route import Route, write_route_csv
 from standup.routines import minimum_jerk, stock_routine
-
-
-@pytest.fixture(scope="module")
-def model():
-    return SagittalModel()
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 def moved(model, goal, duration_s=4.0, dt_s=0.01, hold_s=0.0):

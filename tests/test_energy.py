@@ -4,27 +4,15 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from standup.config import load_config
 from standup.electrical import DCMotorModel
 from standup.energy import (compare_metrics, evaluate_motion, motion_from_log, motion_from_route, power_metrics,
                             saving_pct)
 from standup.exceptions import InputError
-from standup.model import SagittalModel
 from standup.route import Route
 from standup.routines import stock_routine
 from standup.sensor_log import SensorLog, read_sensor_log, write_sensor_log_csv
 
 JOINTS = ("ankle", "knee", "hip")
-
-
-@pytest.fixture(scope="module")
-def model():
-    return SagittalModel()
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 def test_constant_torque_with_sinusoidal_speed_gives_the_closed_forms():

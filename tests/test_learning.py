@@ -6,22 +6,11 @@ import numpy as np
 import pytest
 
 from standup import learning, sim
-from standup.config import load_config, overlay
+from standup.config import overlay
 from standup.learning import LearningResult, learn, learning_params, n_states, state_index
-from standup.model import SagittalModel
 from standup.route import Route
 
 EPISODES = 200
-
-
-@pytest.fixture(scope="module")
-def model():
-    return SagittalModel()
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 def test_state_bins_follow_the_configured_steps(model, config):

@@ -4,21 +4,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from standup.config import load_config, overlay
-from standup.model import SagittalModel
+from standup.config import overlay
 from standup.sim import StandUpSim, action_index
 
 HOLD = action_index(0, 0)
-
-
-@pytest.fixture(scope="module")
-def model():
-    return SagittalModel()
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
 
 
 def run_actions(sim, actions):

@@ -33,16 +33,6 @@ CHROMIUM = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/
 STANDUP = [sys.executable, "-m", "standup"]
 
 
-@pytest.fixture(scope="module")
-def model():
-    return SagittalModel()
-
-
-@pytest.fixture(scope="module")
-def config():
-    return load_config()
-
-
 def _rpy_matrix(r, p, y):
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
     rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
