@@ -18,6 +18,9 @@ from standup.route import write_route_csv
 
 JOINTS = ("ankle", "knee", "hip")
 GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
+#: Sections that only shape the evaluation, not a learning run: left out of what the protocol
+#: fingerprints, so changing them (e.g. the motor constants) reuses the finished runs.
+EVALUATION_SECTIONS = ("evaluation", "electrical", "sensor_log", "reproduce")
 
 
 def paper_results() -> dict:
@@ -54,44 +57,44 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
     stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
     (``quick`` applies ``[reproduce.quick]``). Everything goes under ``out_dir``."""
-    from standup.calibration import config_fingerprint, config_with_params, run_best, run_calibration
+    from standup.calibration import config_fingerprint, run_best, run_calibration
     from standup.grid import grid_from_mapping
-    from standup.learning import learn
-    from standup.resample import route_4s
 
     start = time.perf_counter()
     out = Path(out_dir)
     cfg = quick_config(config) if quick else config
     atomic_write_text(out / "config.toml", config_to_toml(cfg))
+    learn_cfg = {k: v for k, v in cfg.items() if k not in EVALUATION_SECTIONS}
     grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
-    cal = run_calibration(model, cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
+    cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
                           progress=progress)
-    best = run_best(model, cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
-                    progress=progress, calibrated_with=config_fingerprint(cfg))
-    winner = next(r for r in best.records if r["run"] == best.winner_run)
+    best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
+                    progress=progress, calibrated_with=config_fingerprint(learn_cfg))
     notes = list(best.warnings)
-    # Learning is reproducible from its seed: run the winner again here to hold its greedy route.
-    result = learn(model, config_with_params(cfg, best.params), winner["seed"])
-    if abs(result.greedy_reward - winner["reward"]) > 1e-9:
-        notes.append(f"re-running the winner gave reward {result.greedy_reward} instead of {winner['reward']}")
+    winner, result, routine, paper_pick = select_winner(model, cfg, learn_cfg, best, notes)
     if result.greedy_outcome != "stood":
         notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
                      "compares a failed motion with the stock routine")
     learned = result.greedy_route
-    routine = route_4s(learned, model, cfg)
     if abs(routine.duration_s - cfg["evaluation"]["routine_duration_s"]) > 1e-9:
         notes.append(f"the resampled routine lasts {routine.duration_s} s but the stock routine "
                      f"{cfg['evaluation']['routine_duration_s']} s ([resample] vs [evaluation])")
     write_route_csv(out / "route_learned.csv", learned)
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
+    from standup.optimal_column import optimal_motion
+
     ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock_motion(model, cfg),
-                                           header="# Evaluation: the learned 4 s routine against the stock routine")
+                                           header="# Evaluation: the learned 4 s routine against the stock routine",
+                                           optimal=optimal_motion("auto", model, cfg, progress=progress, notes=notes))
+    notes += balance_notes(ev_a.metrics, learned.duration_s, routine.duration_s)
     wall = time.perf_counter() - start
     summary = {
         "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,
         "calibration_sets": len(grid), "runs_per_set": cal.runs_per_set, "best_runs": len(best.records),
-        "winner_run": best.winner_run, "winner_seed": winner["seed"], "winner_reward": winner["reward"],
+        "winner_run": winner["run"], "winner_seed": winner["seed"], "winner_reward": winner["reward"],
+        "paper_pick_run": paper_pick["run"], "paper_pick_reward": paper_pick["reward"],
+        "selection": "highest reward passing standup check" if cfg["reproduce"]["require_check"] else "highest reward",
         "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
         "wall_s": wall, "notes": notes,
     }
@@ -101,8 +104,62 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
 
 
+def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
+    """The run whose route becomes the routine: (record, LearningResult, 4 s routine, the paper's pick).
+
+    The paper keeps the highest reward. With ``[reproduce] require_check`` we keep the highest-reward
+    run whose 4 s routine passes ``standup check`` (runs are re-learned from their seeds, which is
+    bit-for-bit reproducible); if none passes, the paper's pick, with a note.
+    """
+    from standup.calibration import config_with_params
+    from standup.checks import check_route
+    from standup.learning import learn
+    from standup.resample import route_4s
+
+    params_cfg = config_with_params(learn_cfg, best.params)
+    ranked = sorted(best.records, key=lambda r: (-r["reward"], r["run"]))
+    paper_pick = next(r for r in best.records if r["run"] == best.winner_run)
+    first = None
+    for record in ranked:
+        result = learn(model, params_cfg, record["seed"])
+        if abs(result.greedy_reward - record["reward"]) > 1e-9:
+            notes.append(f"re-running run {record['run']} gave reward {result.greedy_reward} instead of {record['reward']}")
+        routine = route_4s(result.greedy_route, model, cfg)
+        first = first or (record, result, routine)
+        if not cfg["reproduce"]["require_check"]:
+            break
+        report = check_route(routine, model, cfg)
+        if report.passed:
+            if record is not paper_pick:
+                failed = ", ".join(r.name for r in check_route(first[2], model, cfg).failed)
+                notes.append(f"the highest-reward run {paper_pick['run']} (reward {paper_pick['reward']:.3f}) fails "
+                             f"standup check on its 4 s routine ({failed}); kept run {record['run']} "
+                             f"(reward {record['reward']:.3f}), the best that passes")
+            return record, result, routine, paper_pick
+        if result.greedy_outcome != "stood":
+            break
+    if cfg["reproduce"]["require_check"]:
+        notes.append("no run of the best set that stood up has a 4 s routine passing standup check; "
+                     "kept the highest reward (the paper's rule): do not send it to a robot")
+    return (*first, paper_pick)
+
+
+def balance_notes(routine_metrics: dict, learned_s: float, routine_s: float) -> list[str]:
+    """A warning when the evaluated routine's ZMP leaves the sole (the robot would tip)."""
+    margin = routine_metrics["zmp"]["min_margin_m"]
+    if margin >= 0:
+        return []
+    return [f"the {routine_s:g} s routine's ZMP leaves the sole by {-margin * 1000:.1f} mm (the learned route lasted "
+            f"{learned_s:.2f} s and was retimed to {routine_s:g} s): in this model it would tip; check it before "
+            "sending it to a robot"]
+
+
 def _pct(x) -> str:
     return "n/a" if x is None else f"{x:+.1f} %"
+
+
+def _share(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
 
 
 def reproduce_markdown(metrics: dict, summary: dict) -> str:
@@ -128,6 +185,15 @@ def reproduce_markdown(metrics: dict, summary: dict) -> str:
         lines.append(f"| lost energy change, {j} (Table 2) | {_pct(t2[j])} | {_pct(None if ours is None else -ours)} |")
     ours_total = s["total"]["lost_energy"]
     lines.append(f"| lost energy change, total | n/a | {_pct(None if ours_total is None else -ours_total)} |")
+    if "optimal" in metrics:
+        o, f = metrics["optimal"]["total"], metrics["saving_fraction"]["total"]
+        lines += [f"| lost energy, total: stock / learned / optimal | n/a | {b['total']['lost_energy']:.4g} / "
+                  f"{a['total']['lost_energy']:.4g} / {o['lost_energy']:.4g} |",
+                  f"| electrical power (W), total: stock / learned / optimal | n/a | "
+                  f"{b['total']['electrical_power_w']:.4g} / {a['total']['electrical_power_w']:.4g} / "
+                  f"{o['electrical_power_w']:.4g} |",
+                  f"| share of the possible saving achieved, lost energy | n/a | {_share(f['lost_energy'])} |",
+                  f"| share of the possible saving achieved, electrical power | n/a | {_share(f['electrical_power_w'])} |"]
     com = paper["com"]
     lines += [f"| CoM x mean, learned (mm) | {com['ql']['x_mean_mm']} | {a['com']['x_mean_m'] * 1000:.1f} |",
               f"| CoM x mean, stock (mm) | {com['stock']['x_mean_mm']} | {b['com']['x_mean_m'] * 1000:.1f} |",
