@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from standup.backends import BACKENDS
+from standup.cli.calibrate_cmd import add_run_options
 
 
 def add_parser(sub) -> None:
@@ -12,12 +12,7 @@ def add_parser(sub) -> None:
     p.add_argument("--params", required=True, help="best_params.json written by standup calibrate")
     p.add_argument("--config", help="a TOML file overlaying the defaults (use the one calibration ran with)")
     p.add_argument("--runs", type=int, help="learning runs (default: [calibration] best_runs = 50)")
-    p.add_argument("--workers", type=int, help="local worker processes (default: all local cores)")
-    p.add_argument("--backend", choices=BACKENDS, default="local", help="where runs execute (default: local)")
-    p.add_argument("--address", help="Ray cluster address for --backend ray (default: auto, the running cluster)")
-    p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
-    p.add_argument("--out", required=True, help="output directory; started again with the same arguments it resumes")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_run_options(p)
     p.set_defaults(func=run)
 
 

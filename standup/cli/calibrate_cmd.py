@@ -14,13 +14,18 @@ def add_parser(sub) -> None:
     p.add_argument("--grid", help="a TOML grid file: lists of learning_rate, trace_decay, epsilon_half_life_episodes "
                                   "(default: [calibration.grid] of the configuration)")
     p.add_argument("--runs", type=int, help="learning runs per parameter set (default: [calibration] runs = 5)")
+    add_run_options(p)
+    p.set_defaults(func=run)
+
+
+def add_run_options(p) -> None:
+    """Where and how the learning runs execute, shared by calibrate and best."""
     p.add_argument("--workers", type=int, help="local worker processes (default: all local cores)")
     p.add_argument("--backend", choices=BACKENDS, default="local", help="where runs execute (default: local)")
     p.add_argument("--address", help="Ray cluster address for --backend ray (default: auto, the running cluster)")
     p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
     p.add_argument("--out", required=True, help="output directory; started again with the same arguments it resumes")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
 
 
 def stop_on_sigterm() -> None:
