@@ -65,31 +65,36 @@ def test_a_routine_whose_zmp_leaves_the_sole_gets_a_warning():
 def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
     from types import SimpleNamespace
 
-    from standup.calibration import config_with_params
     from standup.checks import check_route
     from standup.learning import learn
     from standup.model import SagittalModel
     from standup.resample import route_4s
     from standup.reproduce import select_winner
 
-    model, cfg = SagittalModel(), quick_config(load_config())
-    params = {"learning_rate": 0.3, "trace_decay": 0.8, "epsilon_half_life_episodes": 1125.0}
-    records, passing = [], {}
-    for run, seed in enumerate((11, 12, 13, 14)):
-        result = learn(model, config_with_params(cfg, params), seed)
-        records.append({"run": run, "seed": seed, "reward": result.greedy_reward})
-        passing[run] = check_route(route_4s(result.greedy_route, model, cfg), model, cfg).passed
-    best = SimpleNamespace(params=params, records=records, warnings=[],
-                           winner_run=max(records, key=lambda r: r["reward"])["run"])
+    model, cfg = SagittalModel(), load_config()
+    params = {k: cfg["learning"][k] for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes")}
+    passing, stood = {}, {}
+    for seed in range(6):
+        result = learn(model, cfg, seed)
+        stood[seed] = result.greedy_outcome == "stood"
+        passing[seed] = stood[seed] and check_route(route_4s(result.greedy_route, model, cfg), model, cfg).passed
+    good, bad = [s for s in passing if passing[s]], [s for s in passing if stood[s] and not passing[s]]
+    assert good and bad, "the seeds no longer give both a passing and a failing stood route"
+    # The records rank a failing route first (rewards as a sweep would have recorded them).
+    records = [{"run": 0, "seed": bad[0], "reward": 2.9}, {"run": 1, "seed": good[0], "reward": 2.5},
+               {"run": 2, "seed": bad[-1], "reward": 2.0}]
+    best = SimpleNamespace(params=params, records=records, warnings=[], winner_run=0)
     notes = []
     chosen, result, routine, paper_pick = select_winner(model, cfg, cfg, best, notes)
-    assert paper_pick["run"] == best.winner_run
-    good = [r for r in records if passing[r["run"]]]
-    if good:
-        assert chosen["reward"] == max(r["reward"] for r in good)
-        assert check_route(routine, model, cfg).passed
-    else:
-        assert chosen is paper_pick and any("do not send" in n for n in notes)
-    cfg_literal = {**cfg, "reproduce": {**cfg["reproduce"], "require_check": False}}
-    chosen, _, _, _ = select_winner(model, cfg_literal, cfg, best, [])
-    assert chosen is paper_pick
+    assert paper_pick["run"] == 0 and chosen["run"] == 1
+    assert check_route(routine, model, cfg).passed
+    assert any("fails standup check" in n for n in notes)
+    # Only failing routes: the paper's pick, with a warning not to send it.
+    best_bad = SimpleNamespace(params=params, records=[records[0], records[2]], warnings=[], winner_run=0)
+    notes = []
+    chosen, _, _, _ = select_winner(model, cfg, cfg, best_bad, notes)
+    assert chosen["run"] == 0 and any("do not send" in n for n in notes)
+    # The paper's literal rule keeps the highest reward whatever the checks say.
+    literal = {**cfg, "reproduce": {**cfg["reproduce"], "require_check": False}}
+    chosen, _, _, _ = select_winner(model, literal, cfg, best, [])
+    assert chosen["run"] == 0
