@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from standup.exceptions import InputError
+from standup.toml_input import read_toml
 
 #: Dotted keys whose values may take either sign (all other numbers keep their default's sign).
 SIGNED_KEYS: set[str] = {"reduce.stand_knee_rad"}
@@ -39,16 +40,8 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
     config = default_config()
     if path is None:
         return config
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(path, "no such configuration file")
-    try:
-        user = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, f"not valid TOML ({exc})") from None
-    except UnicodeDecodeError:
-        raise InputError(path, "not a text file") from None
-    return overlay(config, user, source=path)
+    user = read_toml(path, "no such configuration file")
+    return overlay(config, user, source=Path(path))
 
 
 def overlay(base: dict, user: dict, source: str | Path | None = None, prefix: str = "") -> dict:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import itertools
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from standup.exceptions import InputError
+from standup.toml_input import read_toml
 
 #: The calibrated parameters, in the order they appear in every table and seed (all in config [learning]).
 PARAMETERS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
@@ -94,14 +94,7 @@ def load_grid(path: str | Path | None, config: dict) -> Grid:
     if path is None:
         return default_grid(config)
     path = Path(path)
-    if not path.is_file():
-        raise InputError(path, "no such grid file")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, f"not valid TOML ({exc})") from None
-    except UnicodeDecodeError:
-        raise InputError(path, "not a text file") from None
+    data = read_toml(path, "no such grid file")
     if not data:
         raise InputError(path, f"no parameters in the grid file (expected some of {', '.join(PARAMETERS)})")
     return grid_from_mapping(data, path, config.get("learning", {}))

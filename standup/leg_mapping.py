@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
 from standup.exceptions import InputError
+from standup.toml_input import read_toml
 
 SAGITTAL_JOINTS = ("ankle", "knee", "hip")
 SIDES = ("left", "right")
@@ -64,17 +64,6 @@ def shipped_robots() -> list[str]:
     return sorted(p.name[: -len(".toml")] for p in folder.glob("*.toml") if not p.name.endswith(".posture.toml"))
 
 
-def _read_toml(path: Path) -> dict:
-    if not path.is_file():
-        raise InputError(path, "no such file")
-    try:
-        return tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, f"not valid TOML ({exc})") from None
-    except UnicodeDecodeError:
-        raise InputError(path, "not a text file") from None
-
-
 def _number(path, key, value) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(path, f"'{key}' must be a number, not {value!r}")
@@ -99,7 +88,7 @@ def _mapped_joint(path: Path, key: str, value) -> MappedJoint:
 def load_mapping(path: str | Path) -> LegMapping:
     """Read and validate a mapping file; raise InputError naming the key at fault."""
     path = Path(path)
-    data = _read_toml(path)
+    data = read_toml(path)
     unknown = sorted(set(data) - {"robot", "left", "right", "sole"})
     if unknown:
         raise InputError(path, f"unknown section or key '{unknown[0]}'")
@@ -156,7 +145,7 @@ def load_posture_file(path: str | Path | None) -> PostureFile:
     if path is None:
         return PostureFile(None, {}, {})
     path = Path(path)
-    data = _read_toml(path)
+    data = read_toml(path)
     unknown = sorted(set(data) - {"joints", "stand", "crouch"})
     if unknown:
         raise InputError(path, f"unknown section '{unknown[0]}' (expected joints, stand, crouch)")

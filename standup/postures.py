@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from standup.exceptions import InputError
+from standup.toml_input import read_toml
 
 REQUIRED = ("crouch", "stand")
 JOINTS = ("ankle", "knee", "hip")
@@ -22,12 +22,7 @@ def postures_path(urdf_path: str | Path) -> Path:
 def load_postures(urdf_path: str | Path) -> tuple[dict[str, np.ndarray], dict]:
     """Return (sagittal postures name -> (ankle, knee, hip) rad, the file's other sections)."""
     path = postures_path(urdf_path)
-    if not path.is_file():
-        raise InputError(path, "postures file missing (every URDF needs <name>.postures.toml beside it)")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, f"not valid TOML ({exc})") from None
+    data = read_toml(path, "postures file missing (every URDF needs <name>.postures.toml beside it)")
     postures = {}
     for name in REQUIRED:
         if name not in data:
