@@ -44,7 +44,7 @@ def resolve_inputs(args) -> tuple[Path, Path, Path | None]:
         posture = Path(args.posture) if args.posture else shipped_posture_path(args.robot)
     else:
         if not args.map:
-            raise InputError("--map", f"a URDF given by path needs a mapping file (--map F) naming its left and right "
+            raise InputError("--map", "a URDF given by path needs a mapping file (--map F) naming its left and right "
                                       "ankle, knee and hip pitch joints; see the README section 'Bring your own humanoid'")
         urdf, mapping_file = Path(args.urdf), Path(args.map)
         posture = Path(args.posture) if args.posture else None
