@@ -272,12 +272,16 @@ def test_mapping_that_is_not_a_leg_chain_is_bad_input_naming_the_joint(tmp_path,
     assert "leg chain" in err and "leg_left_5_joint" in err
 
 
+def reduce_talos_with(tmp_path, mapping: str, name: str) -> int:
+    """Run ``standup reduce`` on a copy of Talos with the mapping text ``mapping``; its exit code."""
+    (tmp_path / f"{name}.toml").write_text(mapping)
+    return main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(tmp_path / f"{name}.toml"),
+                 "--out", str(tmp_path / "r.urdf")])
+
 def test_knee_mapped_to_the_other_leg_is_not_a_leg_chain(tmp_path, capsys):
     mapping = shipped_mapping_path("talos").read_text().replace('knee = "leg_left_4_joint"', 'knee = "leg_right_4_joint"')
     mapping = mapping.replace('knee = "leg_right_4_joint"\nhip = "leg_right_3_joint"', 'knee = "leg_left_4_joint"\nhip = "leg_right_3_joint"')
-    (tmp_path / "crossed.toml").write_text(mapping)
-    code = main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(tmp_path / "crossed.toml"),
-                 "--out", str(tmp_path / "r.urdf")])
+    code = reduce_talos_with(tmp_path, mapping, "crossed")
     assert code == 2
     assert "leg chain" in capsys.readouterr().err
 
@@ -337,9 +341,7 @@ def test_urdf_by_path_with_a_mapping_gives_the_same_model_as_the_robot_name(tmp_
 def test_sign_contradicting_the_joint_axis_is_bad_input(tmp_path, capsys):
     mapping = shipped_mapping_path("talos").read_text().replace(
         'knee = "leg_left_4_joint"', 'knee = { joint = "leg_left_4_joint", sign = -1 }')
-    (tmp_path / "signed.toml").write_text(mapping)
-    code = main(["reduce", "--urdf", str(_talos_copy(tmp_path)), "--map", str(tmp_path / "signed.toml"),
-                 "--out", str(tmp_path / "r.urdf")])
+    code = reduce_talos_with(tmp_path, mapping, "signed")
     assert code == 2
     assert "left.knee.sign" in capsys.readouterr().err
 

@@ -396,12 +396,18 @@ def _top_z(model, q) -> float:
     return top
 
 
-@pytest.mark.slow
-def test_chromium_shows_the_robot_from_the_side_playing_the_routine(tmp_path, model):
+
+def require_chromium():
+    """Skip without Debian's chromium, except under CI, where its absence is a failure."""
     if CHROMIUM is None:
         if os.environ.get("CI"):
             pytest.fail("chromium is required under CI (Debian package 'chromium')")
         pytest.skip("chromium not installed (Debian package 'chromium'); the browser test needs it")
+
+
+@pytest.mark.slow
+def test_chromium_shows_the_robot_from_the_side_playing_the_routine(tmp_path, model):
+    require_chromium()
     crouch, stand = model.posture("crouch"), model.posture("stand")
     held = {}
     for name, q in (("crouch", crouch), ("stand", stand)):
@@ -443,10 +449,7 @@ def test_chromium_shows_the_robot_from_the_side_playing_the_routine(tmp_path, mo
 
 @pytest.mark.slow
 def test_chromium_shows_the_compared_routine_in_orange_to_the_right_in_the_side_layout(tmp_path, model):
-    if CHROMIUM is None:
-        if os.environ.get("CI"):
-            pytest.fail("chromium is required under CI (Debian package 'chromium')")
-        pytest.skip("chromium not installed (Debian package 'chromium'); the browser test needs it")
+    require_chromium()
     route = write_route_csv(tmp_path / "stock.csv", stock_routine(model))
     page = tmp_path / "side.html"
     assert main(["preview", str(route), "--compare", "stock", "--layout", "side", "--html", str(page)]) == 0
