@@ -25,6 +25,7 @@ CHOICES.update({
     "sim.command_hold": ("ramp", "step"),
     "learning.trace_kind": ("replacing", "accumulating"),
     "reward.torque_measure": ("sum", "mean"),
+    "reward.torque_average": ("routine", "episode"),
     "reward.position_limits": ("check", "urdf"),
     "resample.timing": ("hold", "stretch"),
 })

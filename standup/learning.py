@@ -233,7 +233,7 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
             outcome = sim.sim_step(p, s, mot, x, work, action)
             count = _trace_visit(state, action, n_actions, replacing, keys, values, where, count)
             if outcome != sim.RUNNING:
-                reward = sim.eq5_reward(s, outcome, sim.average_torque(x))
+                reward = sim.eq5_reward(s, outcome, sim.average_torque(s, x))
                 delta = reward - q[state, action]
                 for i in range(count):
                     flat[keys[i]] += alpha * delta * values[i]
@@ -283,7 +283,7 @@ def greedy_rollout(p, s, mot, lp, q, rng, x, work, out):
         outcome = sim.sim_step(p, s, mot, x, work, action)
         n += 1
         _record(x, out, n)
-    return n + 1, outcome, sim.eq5_reward(s, outcome, sim.average_torque(x))
+    return n + 1, outcome, sim.eq5_reward(s, outcome, sim.average_torque(s, x))
 
 
 @njit(cache=True)

@@ -64,7 +64,8 @@ ENV_STALL = 31    # joint stall torque of the torque-speed envelope, N m
 ENV_NO_LOAD = 32  # joint no-load speed of the envelope, rad/s
 ENV_ON = 33       # 1.0 leaving the envelope is a limit, 0.0 not checked
 TORQUE_SCALE = 34  # per-step torque = TORQUE_SCALE * sum |tau|: 1 "sum", 1/3 "mean"
-N_SIM = 35
+ROUTINE_STEPS = 35  # control steps of the sent routine ([resample] duration_s); 0: average over the episode
+N_SIM = 36
 
 # Simulator state vector layout (float64).
 X_Q = 0          # 3 joint angles, rad
@@ -78,7 +79,8 @@ X_ZMP = 19       # ZMP x, m
 X_HIP_X = 20     # hip axis x, m
 X_TORQUE_SUM = 21  # sum over steps of the step's torque (sum or mean |tau| over joints), N m
 X_STEPS = 22     # control steps taken
-N_STATE = 23
+X_HOLD_TORQUE = 23  # step torque (sum or mean |tau|) of holding the posture reached still (static), N m
+N_STATE = 24
 
 # Motor matrix layout, one row per joint: Ad (2x2), Bd (2), acceleration row of A (2) and B, and
 # the ramp-input column B1 (2) of the exact first-order-hold term.
@@ -99,6 +101,8 @@ def check_sim_config(config: dict, source="config") -> None:
         raise InputError(source, f"'reward.position_limits' must be one of {', '.join(POSITION_LIMITS)}")
     if config["reward"]["torque_measure"] not in TORQUE_MEASURES:
         raise InputError(source, f"'reward.torque_measure' must be one of {', '.join(TORQUE_MEASURES)}")
+    if config["reward"]["torque_average"] not in TORQUE_AVERAGES:
+        raise InputError(source, f"'reward.torque_average' must be one of {', '.join(TORQUE_AVERAGES)}")
 
 
 #: Eq. 5's torque term per control step: the |tau| of the joints summed (the paper's overall torque) or averaged.
@@ -159,7 +163,21 @@ def sim_params(model, config: dict) -> np.ndarray:
     s[ENV_STALL], s[ENV_NO_LOAD] = envelope.stall_torque_nm, envelope.no_load_speed_rad_s
     s[ENV_ON] = 1.0 if sim["torque_speed_limit"] else 0.0
     s[TORQUE_SCALE] = 1.0 if reward["torque_measure"] == "sum" else 1.0 / 3.0
+    s[ROUTINE_STEPS] = routine_steps(config)
     return s
+
+
+#: Over what Eq. 5's average torque is taken: "routine" = the sent routine's duration ([resample]
+#: duration_s), the route then held still at the posture it stood in; "episode" = the episode's steps.
+TORQUE_AVERAGES = ("routine", "episode")
+
+
+def routine_steps(config: dict) -> float:
+    """Control steps of the routine Eq. 5's average torque covers: ``[resample] duration_s`` / ``[sim]
+    control_dt_s`` for ``[reward] torque_average = "routine"``, 0 (the episode's own steps) for "episode"."""
+    if config["reward"]["torque_average"] != "routine":
+        return 0.0
+    return float(max(1, int(round(config["resample"]["duration_s"] / config["sim"]["control_dt_s"]))))
 
 
 def ramp_matrix(a_cont: np.ndarray, b_cont: np.ndarray, dt_s: float) -> np.ndarray:
@@ -260,7 +278,21 @@ def sim_step(p, s, mot, x, work, action):
     _evaluate(p, x, work)
     x[X_TORQUE_SUM] += s[TORQUE_SCALE] * (abs(x[X_TAU]) + abs(x[X_TAU + 1]) + abs(x[X_TAU + 2]))
     x[X_STEPS] += 1.0
-    return classify(p, s, x)
+    outcome = classify(p, s, x)
+    if outcome == STOOD and s[ROUTINE_STEPS] > 0.0:
+        x[X_HOLD_TORQUE] = hold_torque(p, s, x, work)
+    return outcome
+
+
+@njit(cache=True)
+def hold_torque(p, s, x, work):
+    """Step torque (N m, the same sum or mean |tau| as Eq. 5's) of holding the current posture still:
+    RNEA at zero velocity and acceleration (the static torque). ``work`` is overwritten (same joints)."""
+    zero = np.zeros(3)
+    tau = np.zeros(3)
+    com = np.zeros(2)
+    kernel.dynamics(p, x[X_Q:X_Q + 3], zero, zero, tau, com, work)
+    return s[TORQUE_SCALE] * (abs(tau[0]) + abs(tau[1]) + abs(tau[2]))
 
 
 @njit(cache=True)
@@ -302,12 +334,21 @@ def envelope_usage(s, x):
 
 
 @njit(cache=True)
-def average_torque(x):
-    """Mean over the episode's steps of the step's torque (N m): the summed |tau| of the three
-    joints ([reward] torque_measure = "sum") or their mean ("mean")."""
-    if x[X_STEPS] <= 0.0:
+def average_torque(s, x):
+    """Eq. 5's average torque (N m) of the step torque (the summed |tau| of the three joints, [reward]
+    torque_measure = "sum", or their mean, "mean"). [reward] torque_average = "episode": the mean
+    over the episode's steps. "routine" (``s[ROUTINE_STEPS]`` = n > 0): the mean over the n steps of
+    the sent routine, an episode that stood shorter than that being held still at its last posture
+    for the rest (``X_HOLD_TORQUE``), what ``[resample] timing = "hold"`` sends; a longer one (the
+    routine compresses it) is charged its whole torque sum over the n steps, so dawdling never
+    lowers the average."""
+    steps = x[X_STEPS]
+    if steps <= 0.0:
         return 0.0
-    return x[X_TORQUE_SUM] / x[X_STEPS]
+    n = s[ROUTINE_STEPS]
+    if n <= 0.0:
+        return x[X_TORQUE_SUM] / steps
+    return (x[X_TORQUE_SUM] + max(0.0, n - steps) * x[X_HOLD_TORQUE]) / n
 
 
 @njit(cache=True)
@@ -378,7 +419,7 @@ class StandUpSim:
 
     def _result(self, outcome: int) -> StepResult:
         x = self.x
-        avg = float(average_torque(x))
+        avg = float(average_torque(self.sim, x))
         return StepResult(
             q=x[X_Q:X_Q + 3].copy(), v=x[X_V:X_V + 3].copy(), a=x[X_A:X_A + 3].copy(),
             tau=x[X_TAU:X_TAU + 3].copy(), zmp_x=float(x[X_ZMP]), com=x[X_COM:X_COM + 2].copy(),
@@ -394,4 +435,4 @@ def action_index(ankle_change: int, knee_change: int) -> int:
 
 __all__ = ["StandUpSim", "StepResult", "sim_step", "sim_reset", "sim_params", "motor_matrices",
            "eq5_reward", "average_torque", "classify", "envelope_usage", "command_velocity_limits", "action_index",
-           "OUTCOMES", "N_ACTIONS", "TORQUE_MEASURES"]
+           "OUTCOMES", "N_ACTIONS", "TORQUE_MEASURES", "TORQUE_AVERAGES", "routine_steps"]

@@ -187,7 +187,7 @@ def reference_watkins(model, config, seed, episodes):
             live_set.add(s * 9 + a)
             live = np.array(sorted(live_set), dtype=np.int64)
             if outcome != sim.RUNNING:
-                r = sim.eq5_reward(lr.s, outcome, sim.average_torque(lr.x))
+                r = sim.eq5_reward(lr.s, outcome, sim.average_torque(lr.s, lr.x))
                 q.flat[live] += alpha * (r - q[s, a]) * e.flat[live]
                 e.flat[live] = 0.0
                 live_set.clear()
