@@ -169,6 +169,10 @@ def _quartile_text(q: dict | None) -> str:
     return "n/a" if q is None else f"{q['median']:.1f} % (IQR {q['q1']:.1f} .. {q['q3']:.1f} %, n = {q['n']})"
 
 
+def _mm_text(q: dict | None) -> str:
+    return "n/a" if q is None else f"{q['median']:.1f} (IQR {q['q1']:.1f} .. {q['q3']:.1f}, n = {q['n']})"
+
+
 def spread_markdown(spread: dict | None) -> list[str]:
     """The best-of-N spread section: how many runs stood and passed, and the quartiles of their savings."""
     if not spread:
@@ -182,6 +186,9 @@ def spread_markdown(spread: dict | None) -> list[str]:
     for key, name in (("electrical_power_w", "electrical power"), ("lost_energy", "lost energy")):
         lines.append(f"| {name}, median (IQR) | {_quartile_text(spread['saving_pct_stood'][key])} | "
                      f"{_quartile_text(spread['saving_pct_passed'][key])} |")
+    com_stood, com_passed = spread.get("com_x_mean_mm_stood"), spread.get("com_x_mean_mm_passed")
+    if com_stood or com_passed:
+        lines.append(f"| CoM x mean of the 4 s routine (mm), median (IQR) | {_mm_text(com_stood)} | {_mm_text(com_passed)} |")
     return lines + ["", "(every run's greedy route retimed to the 4 s routine as the winner's is; `best_spread.json` "
                          "lists each run)", ""]
 

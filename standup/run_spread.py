@@ -64,14 +64,19 @@ def spread_summary(rows: list[dict]) -> dict:
         return {k: quartiles([r["saving_pct"][k] for r in group if r["saving_pct"][k] is not None])
                 for k in SPREAD_QUANTITIES}
 
+    def com_mm(group):
+        return quartiles([1000.0 * r["com_x_mean_m"] for r in group if r.get("com_x_mean_m") is not None])
+
     return {"runs": n, "stood": len(stood), "passed": len(passed),
             "stood_fraction": len(stood) / n if n else None,
             "passed_fraction": len(passed) / n if n else None,
             "passed_fraction_of_stood": len(passed) / len(stood) if stood else None,
             "saving_pct_stood": savings(stood), "saving_pct_passed": savings(passed),
+            "com_x_mean_mm_stood": com_mm(stood), "com_x_mean_mm_passed": com_mm(passed),
             "definition": "every best-of-N run's greedy route retimed to the 4 s routine; passed = standup check "
                           "passes (torque-speed envelope included); savings against the stock routine "
-                          "(100 (stock - run) / stock), quartiles by linear interpolation"}
+                          "(100 (stock - run) / stock), and the 4 s routine's CoM x mean (mm, Fig. 9's); quartiles by "
+                          "linear interpolation"}
 
 
 def best_spread(best, model, cfg: dict, params_cfg: dict, stock_metrics: dict) -> tuple[list[dict], dict]:

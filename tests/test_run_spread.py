@@ -5,9 +5,10 @@ import pytest
 from standup.run_spread import quartiles, spread_summary
 
 
-def row(run, outcome, passed, el=None, le=None):
+def row(run, outcome, passed, el=None, le=None, com_m=None):
     saving = None if el is None else {"electrical_power_w": el, "lost_energy": le}
-    return {"run": run, "outcome": outcome, "stood": outcome == "stood", "passed": passed, "saving_pct": saving}
+    return {"run": run, "outcome": outcome, "stood": outcome == "stood", "passed": passed, "saving_pct": saving,
+            "com_x_mean_m": com_m}
 
 
 def test_quartiles_interpolate_linearly_between_ranked_values():
@@ -26,6 +27,16 @@ def test_spread_counts_stood_and_passing_runs_and_their_savings_separately():
     assert s["passed_fraction_of_stood"] == pytest.approx(2 / 3)
     assert s["saving_pct_stood"]["electrical_power_w"]["median"] == 20.0
     assert s["saving_pct_passed"]["lost_energy"] == {"median": 45.0, "q1": 42.5, "q3": 47.5, "iqr": 5.0, "n": 2}
+
+
+def test_spread_gives_the_quartiles_of_the_routines_com_x_mean_in_millimetres():
+    rows = [row(0, "stood", True, 30.0, 50.0, 0.004), row(1, "stood", False, 10.0, 20.0, 0.010),
+            row(2, "fell", False), row(3, "stood", True, 20.0, 40.0, 0.008)]
+    s = spread_summary(rows)
+    # stood: 4, 8, 10 mm -> median 8, q1 at rank 0.5 -> 6, q3 at rank 1.5 -> 9
+    assert s["com_x_mean_mm_stood"] == pytest.approx({"median": 8.0, "q1": 6.0, "q3": 9.0, "iqr": 3.0, "n": 3})
+    assert s["com_x_mean_mm_passed"]["median"] == pytest.approx(6.0)
+    assert spread_summary([row(0, "fell", False)])["com_x_mean_mm_stood"] is None
 
 
 def test_no_run_standing_gives_no_savings_rather_than_a_number():
