@@ -18,11 +18,11 @@ import tracemalloc
 import numpy as np
 import pinocchio as pin
 
-from standup.config import load_config
-from standup import learning as ql
-from standup.learning import learn, learning_params, n_states
-from standup.model import SagittalModel
-from standup.motor import MotorModel
+from standup.config.load import load_config
+from standup.learn import qlambda as ql
+from standup.learn.qlambda import learn, learning_params, n_states
+from standup.model.motor import MotorModel
+from standup.model.sagittal import SagittalModel
 
 
 def rss_mb() -> float:

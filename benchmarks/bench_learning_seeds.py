@@ -12,9 +12,9 @@ import time
 
 import numpy as np
 
-from standup.config import load_config
-from standup.learning import learn
-from standup.model import SagittalModel
+from standup.config.load import load_config
+from standup.learn.qlambda import learn
+from standup.model.sagittal import SagittalModel
 
 
 def main() -> None:

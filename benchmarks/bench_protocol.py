@@ -19,14 +19,20 @@ import tempfile
 import time
 from pathlib import Path
 
-from standup.backends import local_cores, make_backend
-from standup.calibration import (calibration_jobs, learning_task, make_payload, run_best, run_calibration,
-                                 run_record)
-from standup.config import load_config
-from standup.grid import PARAMETERS, default_grid
-from standup.learning import warm_up
-from standup.model import SagittalModel
-from standup.sweep import RunStore, run_sweep
+from standup.config.load import load_config
+from standup.learn.qlambda import warm_up
+from standup.model.sagittal import SagittalModel
+from standup.protocol.backends import local_cores, make_backend
+from standup.protocol.calibration import (
+    calibration_jobs,
+    learning_task,
+    make_payload,
+    run_best,
+    run_calibration,
+    run_record,
+)
+from standup.protocol.grid import PARAMETERS, default_grid
+from standup.protocol.sweep import RunStore, run_sweep
 
 
 def time_subset(model, config, n_runs: int, workers: int, root: Path) -> float:

@@ -13,11 +13,11 @@ import time
 
 import mujoco
 
-from standup.config import load_config
-from standup.contact_model import build_contact_model
-from standup.contact_run import simulate_route
-from standup.model import SagittalModel
-from standup.routines import stock_routine
+from standup.config.load import load_config
+from standup.contact.model import build_contact_model
+from standup.contact.run import simulate_route
+from standup.evaluate.routines import stock_routine
+from standup.model.sagittal import SagittalModel
 
 
 def main() -> None:

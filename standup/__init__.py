@@ -1,6 +1,6 @@
 """standup: power-aware humanoid stand-up motions (Elibol et al.), from model to robot."""
 
-from standup.registration import register_when_available as _register_when_available
+from standup.sim.registration import register_when_available as _register_when_available
 
 _register_when_available()  # standup/NaoStandUp-v0, once gymnasium is imported
 
@@ -21,7 +21,7 @@ def __getattr__(name):
     if name == "__version__":
         return _package_version()
     if name == "Policy":
-        from standup.policy import Policy
+        from standup.learn.policy import Policy
 
         return Policy
     raise AttributeError(f"module 'standup' has no attribute {name!r}")

@@ -17,7 +17,7 @@ REFERENCE_PARAMS = REPO / "urdf" / "nao_v5_params.json"
 @pytest.fixture(scope="module")
 def model():
     """The bundled NAO model (one per test module)."""
-    from standup.model import SagittalModel
+    from standup.model.sagittal import SagittalModel
 
     return SagittalModel()
 
@@ -25,14 +25,14 @@ def model():
 @pytest.fixture(scope="module")
 def config():
     """The packaged default configuration."""
-    from standup.config import load_config
+    from standup.config.load import load_config
 
     return load_config()
 
 
 @pytest.fixture(scope="session")
 def nao():
-    from standup.model import SagittalModel
+    from standup.model.sagittal import SagittalModel
 
     return SagittalModel()
 

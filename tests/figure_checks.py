@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.colors import to_rgb
 from PIL import Image
 
-from standup import report
+from standup.evaluate import report
 
 
 def png_pixels(path) -> np.ndarray:

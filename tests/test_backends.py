@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import pytest
-
 import protocol_toy
+import pytest
 from protocol_toy import toy_task
 from ray_cluster import LocalRayCluster
-from standup.backends import InProcessBackend, ProcessPoolBackend, make_backend
-from standup.calibration import CALIBRATION_CSV, run_calibration
-from standup.exceptions import InputError
-from standup.grid import grid_from_mapping
+
+from standup.io.exceptions import InputError
+from standup.protocol.backends import InProcessBackend, ProcessPoolBackend, make_backend
+from standup.protocol.calibration import CALIBRATION_CSV, run_calibration
+from standup.protocol.grid import grid_from_mapping
 
 CONFIG = {"calibration": {"runs": 3, "best_runs": 4, "seed": 0}, "learning": {}}
 GRID = grid_from_mapping({"learning_rate": [0.1, 0.3], "trace_decay": [0.5, 0.9],

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from standup.cli import main
-from standup.config import default_config
+from standup.config.load import default_config
 
 
 def one_line(capsys) -> str:
@@ -20,8 +20,8 @@ def one_line(capsys) -> str:
 
 @pytest.fixture
 def stock_text(model):
-    from standup.route import route_to_csv_text
-    from standup.routines import stock_routine
+    from standup.evaluate.routines import stock_routine
+    from standup.model.route import route_to_csv_text
 
     return route_to_csv_text(stock_routine(model))
 
@@ -60,8 +60,8 @@ def test_the_limits_are_far_above_a_real_routine():
 
 @pytest.fixture
 def log_path(model, tmp_path):
-    from standup.routines import stock_routine
-    from standup.sensor_log import SensorLog, write_sensor_log_csv
+    from standup.evaluate.routines import stock_routine
+    from standup.nao.sensor_log import SensorLog, write_sensor_log_csv
 
     route = stock_routine(model, dt_s=0.02)
     log = SensorLog.from_planar(model, route.t, route.q, current=np.full((len(route), 3), 0.2), command=route.q)

@@ -6,14 +6,14 @@ from types import SimpleNamespace
 
 import pytest
 
-from standup.checks import check_route
 from standup.cli import main
 from standup.cli.best_cmd import checked_winner, record_selection
-from standup.config import load_config
-from standup.learning import learn
-from standup.model import SagittalModel
-from standup.resample import route_4s
-from standup.route import read_route_csv
+from standup.config.load import load_config
+from standup.evaluate.checks import check_route
+from standup.learn.qlambda import learn
+from standup.learn.resample import route_4s
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +23,7 @@ def model():
 
 @pytest.mark.slow
 def test_best_keeps_the_highest_reward_that_passes_check_and_notes_the_one_that_fails(model, tmp_path):
-    from standup.config import overlay
+    from standup.config.load import overlay
 
     # With issue 12's learner nearly every stood route passes the check; a stricter ZMP margin for
     # the check (20 mm, the learner keeps 10 mm) makes some fail. It changes no learning run.

@@ -4,27 +4,30 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
-
 from ray_cluster import LocalRayCluster
-from standup.calibration import (BEST_RUNS_CSV, CALIBRATION_CSV, config_with_params, load_best_params,
-                                 run_best, run_calibration)
-from standup.cli import main
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.grid import PARAMETERS, load_grid
-from standup.learning import learn
-from standup.model import SagittalModel
-from standup.route import read_route_csv
 from test_sweep import hand_seed
+
+from standup.cli import main
+from standup.config.load import load_config
+from standup.io.exceptions import InputError
+from standup.learn.qlambda import learn
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
+from standup.protocol.calibration import (
+    BEST_RUNS_CSV,
+    CALIBRATION_CSV,
+    config_with_params,
+    load_best_params,
+    run_calibration,
+)
+from standup.protocol.grid import PARAMETERS, load_grid
 
 EPISODES = 1000
 GRID_TEXT = "learning_rate = [0.2, 0.8]\ntrace_decay = [0.0, 0.9]\nepsilon_half_life_episodes = [100.0]\n"

@@ -4,10 +4,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from standup.checks import CHECK_NAMES, check_route, position_bounds
 from standup.cli import main
-from standup.route import Route, write_route_csv
-from standup.routines import minimum_jerk, stock_routine
+from standup.evaluate.checks import CHECK_NAMES, check_route
+from standup.evaluate.routines import stock_routine
+from standup.model.bounds import position_bounds
+from standup.model.minimum_jerk import minimum_jerk
+from standup.model.route import Route, write_route_csv
 
 
 def moved(model, goal, duration_s=4.0, dt_s=0.01, hold_s=0.0):
@@ -151,7 +153,7 @@ def test_vibration_fails_effort_and_zmp_from_the_cli(model, config, tmp_path, ca
 
 def test_vibrating_route_passed_the_smoothed_check_it_replaces(model, config):
     """The reason for the exact derivatives: smoothed over 0.25 s, the 20 Hz vibration passes."""
-    from standup.differentiate import smooth_derivatives
+    from standup.evaluate.differentiate import smooth_derivatives
 
     route = vibrating(model, 20)  # on the 10 ms grid: what the former check smoothed directly
     ev = config["evaluation"]
@@ -163,7 +165,7 @@ def test_vibrating_route_passed_the_smoothed_check_it_replaces(model, config):
 def test_exact_motion_is_the_cubic_spline_through_the_samples_judged_on_the_robot_cycle(model, config):
     from scipy.interpolate import CubicSpline
 
-    from standup.checks import exact_motion
+    from standup.evaluate.checks import exact_motion
 
     coarse = stock_routine(model, dt_s=0.1)  # keyframes every 100 ms: the robot interpolates every 10 ms
     motion = exact_motion(coarse, model, config)
@@ -212,12 +214,12 @@ def test_duration_outside_the_configured_range_fails(model, config, tmp_path, ca
 
 
 def test_report_keeps_the_check_order_and_adds_end_and_duration_after_zmp(model, config):
-    from standup.checks import CHECK_NAMES
+    from standup.evaluate.checks import CHECK_NAMES
 
     report = check_route(stock_routine(model), model, config)
     assert [r.name for r in report.results] == list(CHECK_NAMES)
     assert CHECK_NAMES[:7] == ("finite", "time", "start", "position", "velocity", "effort", "zmp")
-    assert CHECK_NAMES[7:9] == ("end", "duration")  # then the motors' torque_speed (standup.torque_speed)
+    assert CHECK_NAMES[7:9] == ("end", "duration")  # then the motors' torque_speed (standup.evaluate.torque_speed)
 
 
 def test_reproduced_nao_routine_and_stock_routine_under_exact_derivatives(model, config):
@@ -226,7 +228,7 @@ def test_reproduced_nao_routine_and_stock_routine_under_exact_derivatives(model,
     central differences of the samples agree that its ZMP keeps the 10 mm margin at the worst sample."""
     from pathlib import Path
 
-    from standup.route import read_route_csv
+    from standup.model.route import read_route_csv
 
     stock = check_route(stock_routine(model), model, config)
     assert stock.passed
@@ -249,9 +251,13 @@ def test_reproduced_nao_routine_and_stock_routine_under_exact_derivatives(model,
 def test_readme_states_the_declared_limits_and_the_check_list_as_generated():
     from pathlib import Path
 
-    from standup.checks import CHECK_DESCRIPTIONS
-    from standup.config import default_config
-    from standup.limits_doc import LIMIT_MEANINGS, checks_markdown, limits_markdown
+    from standup.config.load import default_config
+    from standup.evaluate.checks import CHECK_DESCRIPTIONS
+    from standup.evaluate.limits_doc import (
+        LIMIT_MEANINGS,
+        checks_markdown,
+        limits_markdown,
+    )
 
     assert set(CHECK_DESCRIPTIONS) == set(CHECK_NAMES)
     limits = {f"limits.{k}" for k in default_config()["limits"]}

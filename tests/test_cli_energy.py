@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from standup.cli import main
-from standup.config import load_config
-from standup.energy import evaluate_motion, motion_from_route
-from standup.model import SagittalModel
-from standup.route import Route, write_route_csv
-from standup.routines import stock_routine
-from standup.sensor_log import SensorLog, write_sensor_log_csv
+from standup.config.load import load_config
+from standup.evaluate.energy import evaluate_motion, motion_from_route
+from standup.evaluate.routines import stock_routine
+from standup.model.route import Route, write_route_csv
+from standup.model.sagittal import SagittalModel
+from standup.nao.sensor_log import SensorLog, write_sensor_log_csv
 
 FIGS = ("fig4_joint_angles.png", "fig6_current.png", "fig7_velocity_acceleration.png", "fig8_torque.png", "fig9_com.png")
 

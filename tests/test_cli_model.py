@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from standup.model import bundled_urdf
+from standup.model.sagittal import bundled_urdf
 
 
 def test_model_json_reports_mass_and_postures(cli, nao):

@@ -11,9 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy import stats
-
 from conftest import REPO
+from scipy import stats
 
 RESULT_DIR = REPO / "docs" / "compare_nao"
 README_BEGIN = "<!-- compare-table:begin (generated from docs/compare_nao/table.md; tests/test_compare.py checks it) -->"
@@ -23,7 +22,7 @@ README_END = "<!-- compare-table:end -->"
 # --------------------------------------------------------------------------- intervals
 @pytest.mark.parametrize("k, n", [(0, 3), (1, 3), (3, 3), (7, 20), (0, 1)])
 def test_wilson_interval_matches_scipy(k, n):
-    from standup.compare_stats import wilson_interval
+    from standup.protocol.compare_stats import wilson_interval
 
     ours = wilson_interval(k, n, 0.95)
     ref = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
@@ -33,7 +32,7 @@ def test_wilson_interval_matches_scipy(k, n):
 
 
 def test_mean_interval_matches_scipy_t_interval():
-    from standup.compare_stats import mean_interval
+    from standup.protocol.compare_stats import mean_interval
 
     x = [12.5, 19.75, 8.0, 15.25]
     ours = mean_interval(x, 0.9)
@@ -44,14 +43,14 @@ def test_mean_interval_matches_scipy_t_interval():
 
 
 def test_mean_interval_has_no_interval_for_one_value_and_nothing_for_none():
-    from standup.compare_stats import mean_interval
+    from standup.protocol.compare_stats import mean_interval
 
     assert mean_interval([3.0], 0.95) == {"mean": 3.0, "ci_low": None, "ci_high": None, "n": 1}
     assert mean_interval([None, None], 0.95)["mean"] is None
 
 
 def test_summary_averages_savings_over_the_runs_that_stood_only():
-    from standup.compare import summarize_runs
+    from standup.protocol.compare import summarize_runs
 
     def rec(stood, passed, e, le):
         return {"stood": stood, "check_passed": passed, "electrical_saving_pct": e, "lost_energy_saving_pct": le, "details": {},
@@ -69,8 +68,8 @@ def test_summary_averages_savings_over_the_runs_that_stood_only():
 
 # --------------------------------------------------------------------------- budget
 def test_qlambda_under_a_step_budget_is_one_ordinary_learning_run(model, config):
-    from standup.compare_learners import learn_for_steps
-    from standup.learning import learn
+    from standup.learn.qlambda import learn
+    from standup.protocol.compare_learners import learn_for_steps
 
     budget = 20000
     run, episodes = learn_for_steps(model, config, seed=3, budget_steps=budget)
@@ -104,8 +103,8 @@ def test_unknown_learner_is_bad_input(tmp_path, capsys):
 
 
 def test_ppo_batch_that_does_not_divide_the_rollout_is_bad_input(config):
-    from standup.compare_learners import check_ppo_section
-    from standup.exceptions import InputError
+    from standup.io.exceptions import InputError
+    from standup.protocol.compare_learners import check_ppo_section
 
     with pytest.raises(InputError, match="batch_size"):
         check_ppo_section({**config["ppo"], "batch_size": 300})
@@ -119,8 +118,8 @@ def _read_csv(path: Path) -> list[dict]:
 
 def _independent_savings(route_csv: Path, model, config, stock) -> tuple[float, float]:
     """(electrical, lost-energy) saving of a written 4 s routine, as `standup evaluate` computes them."""
-    from standup.comparison import load_motion
-    from standup.energy import evaluate_motion
+    from standup.evaluate.comparison import load_motion
+    from standup.evaluate.energy import evaluate_motion
 
     m = evaluate_motion(model, load_motion(route_csv, model, config), config).metrics["total"]
     s = stock["total"]
@@ -133,11 +132,11 @@ def assert_table_consistent(out: Path, model, config, learners: list[str], seeds
     recomputed from the files (evaluate / check as the command line does them, numpy/scipy for the CIs).
     ``reevaluate=False`` (a committed result, made by an earlier version of the evaluation) checks the
     per-run files and the aggregation only."""
-    from standup.checks import check_route
-    from standup.comparison import load_motion
-    from standup.energy import evaluate_motion
-    from standup.resample import route_4s
-    from standup.route import read_route_csv
+    from standup.evaluate.checks import check_route
+    from standup.evaluate.comparison import load_motion
+    from standup.evaluate.energy import evaluate_motion
+    from standup.learn.resample import route_4s
+    from standup.model.route import read_route_csv
 
     table = json.loads((out / "table.json").read_text())
     runs = _read_csv(out / "runs.csv")
@@ -196,7 +195,7 @@ def test_small_comparison_of_both_learners_matches_the_written_routes(tmp_path, 
     res = cli("compare", "--learner", "qlambda", "--learner", "ppo", "--seeds", "1", "--budget-steps", "1024",
               "--config", cfg, "--out", out)
     assert res.returncode == 0, res.stderr
-    from standup.config import load_config
+    from standup.config.load import load_config
 
     table = assert_table_consistent(out, model, load_config(cfg), ["qlambda", "ppo"], 1)
     assert table["optimum"] is not None and table["learners"]["ppo"]["settings"]["n_envs"] == 2
@@ -205,7 +204,7 @@ def test_small_comparison_of_both_learners_matches_the_written_routes(tmp_path, 
 
 @pytest.mark.slow
 def test_qlambda_runs_that_stand_get_savings_with_intervals(tmp_path, model, config):
-    from standup.compare import run_compare
+    from standup.protocol.compare import run_compare
 
     # 1200000 steps (about the default 15000 episodes): issue 12's learner (alpha 0.05) needs more
     # than the 200000 steps (~2900 episodes) the earlier defaults stood up in
@@ -217,7 +216,7 @@ def test_qlambda_runs_that_stand_get_savings_with_intervals(tmp_path, model, con
 
 # --------------------------------------------------------------------------- the committed result
 def test_committed_comparison_agrees_with_its_routes(model):
-    from standup.config import load_config
+    from standup.config.load import load_config
 
     config = load_config(RESULT_DIR / "config.toml")
     table = json.loads((RESULT_DIR / "table.json").read_text())
@@ -227,7 +226,7 @@ def test_committed_comparison_agrees_with_its_routes(model):
 
 
 def test_committed_table_files_are_generated_from_its_json():
-    from standup.compare import table_csv_text, table_markdown
+    from standup.protocol.compare import table_csv_text, table_markdown
 
     table = json.loads((RESULT_DIR / "table.json").read_text())
     assert (RESULT_DIR / "table.md").read_text() == table_markdown(table)

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
 import tomllib
 
-import pytest
-
-from standup.config import config_to_toml, default_config, load_config
-from standup.exceptions import InputError
+from standup.config.load import config_to_toml, default_config, load_config
+from standup.io.exceptions import InputError
 
 
 def write(tmp_path, text):
@@ -63,7 +62,7 @@ def dotted_leaves(d, prefix=""):
 
 def test_every_number_in_the_defaults_has_a_declared_range_holding_its_default():
     """A key added to defaults.toml without a line in RANGES (or CHOICES / POSTURE_KEYS) fails here."""
-    from standup.config import CHOICES, POSTURE_KEYS, RANGES, parse_range
+    from standup.config.load import CHOICES, POSTURE_KEYS, RANGES, parse_range
 
     missing, outside = [], []
     for key, value in dotted_leaves(default_config()):

@@ -3,8 +3,12 @@
 import numpy as np
 import pytest
 
-from standup.differentiate import smooth_derivatives, uniform_grid, window_samples
-from standup.exceptions import InputError
+from standup.evaluate.differentiate import (
+    smooth_derivatives,
+    uniform_grid,
+    window_samples,
+)
+from standup.io.exceptions import InputError
 
 
 def test_cubic_motion_is_differentiated_exactly_including_the_ends():
@@ -51,7 +55,7 @@ def test_uniform_grid_spans_the_duration():
 def test_spline_derivatives_are_exact_for_a_cubic_and_keep_a_vibration():
     """Exact derivatives: a cubic is reproduced to rounding, and a 20 Hz vibration sampled at 10 ms
     keeps its analytic acceleration amplitude (no smoothing window averages it away)."""
-    from standup.differentiate import spline_derivatives
+    from standup.evaluate.differentiate import spline_derivatives
 
     t = np.linspace(0.0, 2.0, 201)
     q = (0.3 * t**3 - t**2 + 0.5 * t + 0.1)[:, None] * np.ones((1, 3))

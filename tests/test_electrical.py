@@ -3,9 +3,13 @@
 import numpy as np
 import pytest
 
-from standup.config import load_config, overlay
-from standup.electrical import DCMotorModel, electrical_power_w, fit_torque_constant
-from standup.exceptions import InputError
+from standup.config.load import load_config, overlay
+from standup.io.exceptions import InputError
+from standup.model.electrical import (
+    DCMotorModel,
+    electrical_power_w,
+    fit_torque_constant,
+)
 
 
 @pytest.fixture
@@ -59,7 +63,7 @@ def test_motor_constants_are_consistent_with_the_torque_speed_line_at_the_supply
     # back-EMF at no-load speed and R * stall current are both the supply voltage (Kt = Ke in SI)
     import math
 
-    from standup.envelope import TorqueSpeedEnvelope
+    from standup.model.envelope import TorqueSpeedEnvelope
 
     config = load_config()
     e = config["electrical"]

@@ -4,13 +4,19 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from standup.electrical import DCMotorModel
-from standup.energy import (compare_metrics, evaluate_motion, motion_from_log, motion_from_route, power_metrics,
-                            saving_pct)
-from standup.exceptions import InputError
-from standup.route import Route
-from standup.routines import stock_routine
-from standup.sensor_log import SensorLog, read_sensor_log, write_sensor_log_csv
+from standup.evaluate.energy import (
+    compare_metrics,
+    evaluate_motion,
+    motion_from_route,
+    power_metrics,
+    saving_pct,
+)
+from standup.evaluate.routines import stock_routine
+from standup.io.exceptions import InputError
+from standup.model.electrical import DCMotorModel
+from standup.model.route import Route
+from standup.nao.log_motion import motion_from_log
+from standup.nao.sensor_log import SensorLog, read_sensor_log, write_sensor_log_csv
 
 JOINTS = ("ankle", "knee", "hip")
 
@@ -193,8 +199,8 @@ def test_per_motor_power_is_one_motors_current_at_the_supply(model, config):
 
 
 def test_report_puts_the_paper_table1_beside_ours_per_motor(model, config):
-    from standup.paper import paper_results
-    from standup.report import paper_table1_per_motor
+    from standup.evaluate.paper import paper_results
+    from standup.evaluate.report import paper_table1_per_motor
 
     m = evaluate_motion(model, motion_from_route(stock_routine(model), config), config).metrics
     md = paper_table1_per_motor(m, m, paper_results())

@@ -4,12 +4,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils.env_checker import check_env
 
-import standup.env  # noqa: F401  (registers the id)
-from standup import sim as sim_module
-from standup.config import load_config
-from standup.env import ENV_ID, NaoStandUpEnv
-from standup.model import SagittalModel
-from standup.sim import StandUpSim, action_index
+import standup.sim.env  # noqa: F401  (registers the id)
+from standup.config.load import load_config
+from standup.model.sagittal import SagittalModel
+from standup.sim import step as sim_module
+from standup.sim.env import ENV_ID, NaoStandUpEnv
+from standup.sim.step import StandUpSim, action_index
 
 
 def test_env_is_registered_and_passes_the_checker():
@@ -91,8 +91,8 @@ import warnings  # noqa: E402
 
 import pytest  # noqa: E402
 
-from standup.exceptions import InputError  # noqa: E402
-from standup.model import bundled_urdf  # noqa: E402
+from standup.io.exceptions import InputError  # noqa: E402
+from standup.model.sagittal import bundled_urdf  # noqa: E402
 
 
 def _fresh_python(code: str) -> str:
@@ -101,10 +101,10 @@ def _fresh_python(code: str) -> str:
 
 @pytest.mark.slow  # fresh interpreters
 def test_import_standup_registers_the_id_in_either_import_order_and_stays_light():
-    heavy = "[m for m in ('gymnasium', 'numba', 'pinocchio', 'matplotlib', 'standup.env') if m in sys.modules]"
+    heavy = "[m for m in ('gymnasium', 'numba', 'pinocchio', 'matplotlib', 'standup.sim.env') if m in sys.modules]"
     assert json.loads(_fresh_python(f"import sys, json, standup; print(json.dumps({heavy}))")) == []
     viz_loaded = "[m for m in sys.modules if m == 'viz' or m.startswith(('viz.', 'meshcat', 'matplotlib'))]"
-    assert json.loads(_fresh_python(f"import sys, json, standup.env; print(json.dumps({viz_loaded}))")) == []
+    assert json.loads(_fresh_python(f"import sys, json, standup.sim.env; print(json.dumps({viz_loaded}))")) == []
     for imports in ("import gymnasium as gym, standup", "import standup, gymnasium as gym"):
         out = _fresh_python(f"{imports}; env = gym.make('standup/NaoStandUp-v0'); print(env.spec.max_episode_steps)")
         assert int(out) == StandUpSim(SagittalModel(), load_config()).max_steps
@@ -162,8 +162,8 @@ def test_a_time_out_past_the_registered_one_warns_to_pass_max_episode_steps():
 # ------------------------------------------------------------ reward terms
 def _stood_policy():
     """A greedy policy that stands up: a short learning run of the first seed whose route stood."""
-    from standup.learning import learn
-    from standup.policy import Policy
+    from standup.learn.policy import Policy
+    from standup.learn.qlambda import learn
 
     model, config = SagittalModel(), load_config()
     for seed in range(6):

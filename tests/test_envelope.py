@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 
-from standup.config import load_config
-from standup.envelope import TorqueSpeedEnvelope
-from standup.model import SagittalModel
+from standup.config.load import load_config
+from standup.model.envelope import TorqueSpeedEnvelope
+from standup.model.sagittal import SagittalModel
 
 
 def test_envelope_is_two_re_max_24_motors_behind_gear_130_85():

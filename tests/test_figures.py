@@ -9,17 +9,17 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from matplotlib.colors import to_hex
-
 from conftest import REPO
 from figure_checks import assert_drawn_figure
-from standup import report
+from matplotlib.colors import to_hex
+
 from standup.cli import main
-from standup.config import load_config
-from standup.learning import learn
-from standup.model import SagittalModel
-from standup.resample import route_4s
-from standup.route import Route, write_route_csv
+from standup.config.load import load_config
+from standup.evaluate import report
+from standup.learn.qlambda import learn
+from standup.learn.resample import route_4s
+from standup.model.route import Route, write_route_csv
+from standup.model.sagittal import SagittalModel
 
 LABELS = ("learned", "stock", "optimal")
 pytestmark = pytest.mark.slow  # one learning run and one evaluation (seconds)

@@ -7,8 +7,8 @@ import stat
 
 import pytest
 
-from standup.exceptions import InputError
-from standup.files import atomic_write_text, prepare_out_dir
+from standup.io.exceptions import InputError
+from standup.io.files import atomic_write_text, prepare_out_dir
 
 
 def test_atomic_write_leaves_no_temporary_and_uses_the_umask(tmp_path):
@@ -49,7 +49,7 @@ def _strict_loads(text):
 def test_json_outputs_write_non_finite_numbers_as_null_and_say_which(tmp_path):
     import numpy as np
 
-    from standup.files import atomic_write_json
+    from standup.io.files import atomic_write_json
 
     path = atomic_write_json(tmp_path / "m.json", {"fit": {"kt": float("nan"), "r2": [0.5, np.float64(np.inf)]},
                                                    "ok": 1.5, "a": np.array([-np.inf, 2.0])})
@@ -59,7 +59,7 @@ def test_json_outputs_write_non_finite_numbers_as_null_and_say_which(tmp_path):
 
 
 def test_finite_json_leaves_no_non_finite_key_when_everything_is_finite(tmp_path):
-    from standup.files import atomic_write_json
+    from standup.io.files import atomic_write_json
 
     doc = _strict_loads(atomic_write_json(tmp_path / "m.json", {"x": [1.0, 2.0]}).read_text())
     assert doc == {"x": [1.0, 2.0]}

@@ -49,8 +49,8 @@ def contents(disk):
 
 @pytest.fixture
 def stock_csv(tmp_path, model):
-    from standup.route import write_route_csv
-    from standup.routines import stock_routine
+    from standup.evaluate.routines import stock_routine
+    from standup.model.route import write_route_csv
 
     path = tmp_path / "stock.csv"
     write_route_csv(path, stock_routine(model))

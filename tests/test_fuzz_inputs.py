@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from standup.cli import main  # noqa: E402
-from standup.config import CHOICES, POSTURE_KEYS, RANGES, default_config  # noqa: E402
+from standup.config.load import CHOICES, POSTURE_KEYS, RANGES, default_config  # noqa: E402
 
 pytestmark = pytest.mark.slow
 FUZZ = settings(max_examples=60, deadline=20000, derandomize=True, database=None,
@@ -44,8 +44,8 @@ def run(args, capsys) -> tuple[int, str]:
 
 @pytest.fixture(scope="module")
 def stock_rows(model):
-    from standup.route import route_to_csv_text
-    from standup.routines import stock_routine
+    from standup.evaluate.routines import stock_routine
+    from standup.model.route import route_to_csv_text
 
     return route_to_csv_text(stock_routine(model)).splitlines()
 
@@ -132,8 +132,8 @@ def test_fuzzed_route_files_never_pass_check_and_never_crash(stock_rows, capsys,
 
 @pytest.fixture(scope="module")
 def log_rows(model):
-    from standup.routines import stock_routine
-    from standup.sensor_log import SensorLog, sensor_log_to_csv_text
+    from standup.evaluate.routines import stock_routine
+    from standup.nao.sensor_log import SensorLog, sensor_log_to_csv_text
 
     route = stock_routine(model, dt_s=0.02)
     log = SensorLog.from_planar(model, route.t, route.q, current=np.full((len(route), 3), 0.2))
@@ -213,7 +213,7 @@ VALUES = st.one_of(
 
 def declared_valid(key: str, default, value) -> bool:
     """Whether ``value`` is valid for ``key`` by the declared range, read here independently of
-    standup.config: the interval notation parsed by hand."""
+    standup.config.load: the interval notation parsed by hand."""
     if isinstance(default, bool):
         return isinstance(value, bool)
     if isinstance(default, str):

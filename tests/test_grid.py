@@ -7,9 +7,9 @@ import itertools
 import pytest
 
 from standup.cli import main
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.grid import PARAMETERS, grid_from_mapping, load_grid
+from standup.config.load import load_config
+from standup.io.exceptions import InputError
+from standup.protocol.grid import PARAMETERS, grid_from_mapping, load_grid
 
 FALLBACK = {"learning_rate": 0.1, "trace_decay": 0.9, "epsilon_half_life_episodes": 100.0}
 

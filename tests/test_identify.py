@@ -3,15 +3,15 @@
 import numpy as np
 import pytest
 from scipy import signal
+from simrobot_helpers import qi_client, sim_robot_running
 
 from standup.cli import main
-from standup.config import load_config
-from standup.identify import fit_joint, simulate
-from standup import robot_client
-from standup.model import SagittalModel
-from standup.naoqi_joints import nao_leg_angles
-from standup.sensor_log import write_sensor_log_csv
-from simrobot_helpers import qi_client, sim_robot_running
+from standup.config.load import load_config
+from standup.model.sagittal import SagittalModel
+from standup.nao import client as robot_client
+from standup.nao.identify import fit_joint, simulate
+from standup.nao.joints import nao_leg_angles
+from standup.nao.sensor_log import write_sensor_log_csv
 
 
 def lsim(w, zeta, t, u):
@@ -82,8 +82,8 @@ def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_p
 
 
 def test_a_log_without_commands_is_bad_input(tmp_path):
-    from standup.model import SagittalModel
-    from standup.sensor_log import SensorLog
+    from standup.model.sagittal import SagittalModel
+    from standup.nao.sensor_log import SensorLog
 
     model = SagittalModel()
     t = np.arange(0.0, 1.0, 0.01)

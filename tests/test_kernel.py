@@ -6,10 +6,10 @@ import shutil
 import numpy as np
 import pytest
 
-from standup import kernel
-from standup.exceptions import InputError
-from standup.model import SagittalModel, bundled_urdf
-from standup.postures import postures_path
+from standup.io.exceptions import InputError
+from standup.model import kernel
+from standup.model.postures import postures_path
+from standup.model.sagittal import SagittalModel, bundled_urdf
 
 N_STATES = 1000
 TOL = 1e-9

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from standup.cli import main
-from standup.model import SagittalModel
-from standup.route import read_route_csv
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
 
 EPISODES = "60"
 FILES = ("route.csv", "route_4s.csv", "learning.csv", "summary.json", "q_table.npz", "config.toml", "reward_curve.png")
@@ -105,7 +105,7 @@ def test_bad_configuration_from_the_shell_exits_2_without_traceback(tmp_path):
 
 @pytest.mark.slow
 def test_config_toml_reloads_to_the_same_configuration(tmp_path):
-    from standup.config import load_config
+    from standup.config.load import load_config
 
     _, out = learn(tmp_path, "run")
     summary = json.loads((out / "summary.json").read_text())

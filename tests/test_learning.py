@@ -5,10 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from standup import learning, sim
-from standup.config import overlay
-from standup.learning import LearningResult, learn, learning_params, n_states, state_index
-from standup.route import Route
+from standup.config.load import overlay
+from standup.learn import qlambda as learning
+from standup.learn.qlambda import (
+    LearningResult,
+    learn,
+    learning_params,
+    n_states,
+    state_index,
+)
+from standup.model.route import Route
+from standup.sim import step as sim
 
 EPISODES = 200
 
@@ -129,8 +136,8 @@ def test_learner_memory_is_small(model, config):
 def test_default_configuration_stands_up_for_a_seed(model, config):
     """Full default runs (about a second each) learn routes that stand (positive reward) and whose
     4 s routines pass `standup check` (its torque-speed envelope included)."""
-    from standup.checks import check_route
-    from standup.resample import route_4s
+    from standup.evaluate.checks import check_route
+    from standup.learn.resample import route_4s
 
     results = [learn(model, config, seed=s) for s in (0, 1, 2)]
     assert sum(r.greedy_outcome == "stood" for r in results) >= 2
@@ -148,7 +155,7 @@ def reference_watkins(model, config, seed, episodes):
     """Textbook Watkins Q(lambda) (Sutton & Barto, Fig. 7.14) with dense traces, in plain Python,
     on the same simulator step and the same random stream: an independent implementation of the
     learner's update rules."""
-    from standup.learning import Learner, randint, uniform
+    from standup.learn.qlambda import Learner, randint, uniform
 
     ln = config["learning"]
     lr = Learner(model, config, seed)

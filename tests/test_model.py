@@ -7,9 +7,9 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-
 from conftest import REFERENCE_PARAMS
-from standup.model import SagittalModel, bundled_urdf
+
+from standup.model.sagittal import SagittalModel, bundled_urdf
 
 G = 9.81
 

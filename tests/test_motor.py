@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.motor import JointMotor, MotorModel
+from standup.config.load import load_config
+from standup.io.exceptions import InputError
+from standup.model.motor import JointMotor, MotorModel
 
 PAPER = {"ankle": (0.0098, 1.4), "knee": (0.0097, 0.9), "hip": (0.0021, 4.95)}
 STEPS = [0.001, 0.005, 0.01, 0.02, 0.05]

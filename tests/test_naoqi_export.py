@@ -6,12 +6,12 @@ import sys
 
 import numpy as np
 import pytest
+from simrobot_helpers import qi_client, received, sim_robot_process  # noqa: F401  (fixture)
 
 from standup.cli import main
-from standup.model import SagittalModel
-from standup.route import write_route_csv
-from standup.routines import stock_routine
-from simrobot_helpers import qi_client, received, sim_robot_process  # noqa: F401  (fixture)
+from standup.evaluate.routines import stock_routine
+from standup.model.route import write_route_csv
+from standup.model.sagittal import SagittalModel
 
 
 @pytest.fixture(scope="module")

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from standup import naoqi_joints as nj
-from standup.model import SagittalModel
+from standup.model.sagittal import SagittalModel
+from standup.nao import joints as nj
 
 
 @pytest.fixture(scope="module")

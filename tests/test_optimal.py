@@ -11,14 +11,16 @@ import pinocchio as pin
 import pytest
 from scipy.interpolate import CubicSpline
 
-from standup.checks import check_route, position_bounds
 from standup.cli import main
-from standup.config import load_config
-from standup.energy import evaluate_motion, motion_from_route
-from standup.model import SagittalModel
-from standup.optimal import StandUpProblem, optimal_route, problem_bounds, saving_fraction
-from standup.route import read_route_csv, write_route_csv
-from standup.routines import stock_routine
+from standup.config.load import load_config
+from standup.evaluate.checks import check_route
+from standup.evaluate.energy import evaluate_motion, motion_from_route
+from standup.evaluate.routines import stock_routine
+from standup.evaluate.saving_share import saving_fraction
+from standup.model.bounds import position_bounds
+from standup.model.route import read_route_csv, write_route_csv
+from standup.model.sagittal import SagittalModel
+from standup.optimal.solve import StandUpProblem, optimal_route, problem_bounds
 
 #: A coarse grid for the tests (50 ms knots, 10 ms samples); the default is 25 ms knots.
 COARSE = {"knot_spacing_s": 0.05, "sample_dt_s": 0.01}
@@ -58,7 +60,7 @@ def lost_energy(t, tau):
 
 
 def learner_hip(model, ankle, knee):
-    """The learner's torso rule written out (standup/sim.py hip_command, 'blend')."""
+    """The learner's torso rule written out (standup/sim/step.py hip_command, 'blend')."""
     crouch, stand = model.posture("crouch"), model.posture("stand")
     p_c, p_s = model.torso_pitch(crouch), model.torso_pitch(stand)
     progress = np.clip((crouch[1] - knee) / (crouch[1] - stand[1]), 0, 1)
@@ -132,8 +134,8 @@ def test_hip_follows_the_learners_torso_rule_and_the_ends_rest_in_crouch_and_sta
 
 
 def test_upright_torso_rule_is_refused_and_evaluate_keeps_two_columns(model, config):
-    from standup.exceptions import InputError
-    from standup.optimal_column import optimal_motion
+    from standup.io.exceptions import InputError
+    from standup.optimal.column import optimal_motion
 
     upright = copy.deepcopy(config)
     upright["sim"]["torso_pitch"] = "upright"
@@ -280,8 +282,8 @@ def test_a_refined_time_grid_changes_the_cost_by_less_than_one_percent(model):
 
 @pytest.mark.slow
 def test_optimum_costs_less_than_a_learned_route(model, config, solved):
-    from standup.learning import learn
-    from standup.resample import route_4s
+    from standup.learn.qlambda import learn
+    from standup.learn.resample import route_4s
 
     result = learn(model, config, seed=3, episodes=200)
     learned = route_4s(result.greedy_route, model, config)
@@ -292,7 +294,7 @@ def test_optimum_costs_less_than_a_learned_route(model, config, solved):
 
 @pytest.mark.slow
 def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_less(model, config, solved):
-    from standup.electrical import DCMotorModel
+    from standup.model.electrical import DCMotorModel
 
     electrical = optimal_route(model, config, objective="electrical")
     assert electrical.success, electrical.status
@@ -307,7 +309,7 @@ def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_l
     t = solved.problem.t
     p_el, e_el = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(electrical.trajectory))
     p_le, e_le = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(solved.trajectory))
-    from standup.optimal import stock_trajectory
+    from standup.optimal.solve import stock_trajectory
 
     st = stock_trajectory(model, t, 4.0)
     p_st, _ = judged(t, st.q, st.qd, st.qdd)
@@ -406,7 +408,7 @@ def test_evaluate_reports_the_optimum_as_a_third_column(model, cli_run, tmp_path
 
 def test_the_cached_optimum_depends_on_the_motors(model):
     # the envelope comes from [electrical]: another motor is another optimum, not a cache hit
-    from standup.optimal_column import _cache_key
+    from standup.optimal.column import _cache_key
 
     base = load_config()
     weaker = copy.deepcopy(base)

@@ -9,11 +9,11 @@ import sys
 import time
 
 import pytest
-
 from conftest import REPO
+
 from standup.cli import main
-from standup.exceptions import CheckFailed, InputError
-from standup.files import locked_out_dir, staged_out_dir
+from standup.io.exceptions import CheckFailed, InputError
+from standup.io.files import locked_out_dir, staged_out_dir
 
 ROUTE = REPO / "docs" / "reproduce_nao" / "route_4s.csv"
 STOCK_LIKE = REPO / "docs" / "reproduce_nao" / "route_learned.csv"
@@ -36,8 +36,8 @@ def one_line(err: str) -> str:
 
 @pytest.fixture
 def stock_csv(tmp_path, model):
-    from standup.route import write_route_csv
-    from standup.routines import stock_routine
+    from standup.evaluate.routines import stock_routine
+    from standup.model.route import write_route_csv
 
     path = tmp_path / "stock.csv"
     write_route_csv(path, stock_routine(model))
@@ -132,7 +132,7 @@ def test_a_disk_error_in_a_command_is_one_line_exit_2_and_leaves_nothing(tmp_pat
 
 HOLD_LOCK = """
 import sys, time
-from standup.files import locked_out_dir
+from standup.io.files import locked_out_dir
 with locked_out_dir(sys.argv[1]):
     print("locked", flush=True)
     time.sleep(60)

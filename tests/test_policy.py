@@ -11,10 +11,10 @@ import pytest
 
 import standup
 from standup.cli import main
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.learning import learn
-from standup.route import read_route_csv
+from standup.config.load import load_config
+from standup.io.exceptions import InputError
+from standup.learn.qlambda import learn
+from standup.model.route import read_route_csv
 
 SEED, EPISODES = 2, 3000
 

@@ -5,7 +5,6 @@ import importlib.util
 import json
 
 import pytest
-
 from conftest import REPO
 
 RESULTS = REPO / "docs" / "optimal_nao" / "results.json"
@@ -25,10 +24,10 @@ def test_readme_optimum_tables_are_generated_from_the_results_file():
 
 @pytest.mark.slow
 def test_results_file_is_what_a_fresh_solve_gives():
-    from standup.config import load_config
-    from standup.energy import evaluate_motion, motion_from_route
-    from standup.model import SagittalModel
-    from standup.optimal import optimal_route
+    from standup.config.load import load_config
+    from standup.evaluate.energy import evaluate_motion, motion_from_route
+    from standup.model.sagittal import SagittalModel
+    from standup.optimal.solve import optimal_route
 
     results = json.loads(RESULTS.read_text())["routes"]["optimal_lost_energy"]
     model, config = SagittalModel(), load_config()

@@ -4,18 +4,18 @@ from __future__ import annotations
 
 import shutil
 import subprocess
-import tomllib
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+import tomllib
 
 from standup.cli import main
-from standup.leg_mapping import load_mapping, shipped_mapping_path
-from standup.model import SagittalModel
-from standup.postures import postures_path
+from standup.humanoids.mapping import load_mapping, shipped_mapping_path
+from standup.model.postures import postures_path
+from standup.model.sagittal import SagittalModel
 
 ROBOTS = ["talos", "romeo", "icub", "g1"]
 SIDES = ("left", "right")
@@ -240,7 +240,7 @@ def test_reduced_urdf_passes_check_urdf_and_standup_model(name, reduced, capsys)
 
 # ---------------------------------------------------------------------------------- bad input
 def _talos_copy(tmp_path, old=None, new=None) -> Path:
-    from standup.reduce import example_robot_urdf
+    from standup.humanoids.reduce import example_robot_urdf
 
     text = example_robot_urdf("talos").read_text()
     if old:
@@ -309,9 +309,9 @@ def test_existing_output_is_kept_without_force(tmp_path, capsys):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ROBOTS)
 def test_learning_kernel_equals_pinocchio_on_the_reduced_models(name, reduced):
-    """The compiled planar kernel (standup.kernel) reads the reduced URDF as well as NAO's: torques,
+    """The compiled planar kernel (standup.model.kernel) reads the reduced URDF as well as NAO's: torques,
     CoM and ZMP equal Pinocchio's at random states to 1e-9."""
-    kernel = pytest.importorskip("standup.kernel")
+    kernel = pytest.importorskip("standup.model.kernel")
     model, _ = reduced(name)
     p = kernel.kernel_params(model)
     rng = np.random.default_rng(3)
@@ -402,8 +402,8 @@ def test_reduce_says_when_nao_reward_makes_standing_worse_than_falling(reduced, 
 @pytest.mark.slow
 def test_romeo_learns_to_stand_with_the_torque_weight_reduce_suggests(reduced, tmp_path, capsys):
     pytest.importorskip("standup.cli.learn_cmd")
-    from standup.config import load_config
-    from standup.reward_scale import scaled_torque_weight
+    from standup.config.load import load_config
+    from standup.learn.reward_scale import scaled_torque_weight
 
     model, _ = reduced("romeo")
     config = load_config()
@@ -422,8 +422,8 @@ def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step
     fall, and velocity steps of 0.2 rad/s per action swing the ZMP of its long links out of the sole.
     With NAO's torque penalty scaled to Talos and the paper's 0.1 rad/s step it learns to stand."""
     pytest.importorskip("standup.cli.learn_cmd")
-    from standup.config import load_config
-    from standup.reward_scale import scaled_torque_weight
+    from standup.config.load import load_config
+    from standup.learn.reward_scale import scaled_torque_weight
 
     model, _ = reduced("talos")
     config = load_config()

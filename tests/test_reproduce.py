@@ -5,9 +5,10 @@ import json
 import pytest
 
 from standup.cli import main
-from standup.config import load_config
-from standup.energy import saving_pct
-from standup.reproduce import paper_results, quick_config
+from standup.config.load import load_config
+from standup.evaluate.energy import saving_pct
+from standup.evaluate.paper import paper_results
+from standup.protocol.reproduce import quick_config
 
 JOINTS = ("ankle", "knee", "hip")
 
@@ -52,7 +53,8 @@ def test_reproduce_quick_runs_the_whole_chain_and_reports_beside_the_paper(tmp_p
     for f in ("route_learned.csv", "route_4s.csv", "evaluation/metrics.json", "evaluation/fig9_com.png"):
         assert (out / f).is_file(), f
     from figure_checks import assert_drawn_figure
-    from standup.report import FIGURES
+
+    from standup.evaluate.report import FIGURES
 
     routines = 3 if "optimal" in m else 2
     for name in FIGURES:  # every figure, drawn: learned, stock (and the optimum)
@@ -61,7 +63,7 @@ def test_reproduce_quick_runs_the_whole_chain_and_reports_beside_the_paper(tmp_p
 
 
 def test_a_routine_whose_zmp_leaves_the_sole_gets_a_warning():
-    from standup.reproduce import balance_notes
+    from standup.protocol.reproduce import balance_notes
     assert balance_notes({"zmp": {"min_margin_m": 0.004}}, 5.1, 4.0) == []
     notes = balance_notes({"zmp": {"min_margin_m": -0.0103}}, 5.1, 4.0)
     assert len(notes) == 1 and "10.3 mm" in notes[0] and "5.10 s" in notes[0]
@@ -71,13 +73,12 @@ def test_a_routine_whose_zmp_leaves_the_sole_gets_a_warning():
 def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
     from types import SimpleNamespace
 
-    from standup.checks import check_route
-    from standup.learning import learn
-    from standup.model import SagittalModel
-    from standup.resample import route_4s
-    from standup.reproduce import select_winner
-
-    from standup.config import overlay
+    from standup.config.load import overlay
+    from standup.evaluate.checks import check_route
+    from standup.learn.qlambda import learn
+    from standup.learn.resample import route_4s
+    from standup.model.sagittal import SagittalModel
+    from standup.protocol.reproduce import select_winner
 
     model, learn_cfg = SagittalModel(), load_config()
     # A stricter ZMP margin for the check than the learner's 10 mm, so that some stood routes fail it

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from standup.checks import position_bounds
-from standup.config import load_config
-from standup.model import SagittalModel
-from standup.resample import resample_route, route_4s
-from standup.route import Route, validate_route
-from standup.routines import minimum_jerk
+from standup.config.load import load_config
+from standup.learn.resample import resample_route, route_4s
+from standup.model.bounds import position_bounds
+from standup.model.minimum_jerk import minimum_jerk
+from standup.model.route import Route, validate_route
+from standup.model.sagittal import SagittalModel
 
 
 @pytest.fixture(scope="module")

@@ -4,14 +4,20 @@ import json
 
 import numpy as np
 import pytest
+from simrobot_helpers import (  # noqa: F401  (fixtures)
+    qi_client,
+    received,
+    shared_sim_robot,
+    sim_robot_process,
+    sim_robot_running,
+)
 
 from standup.cli import main
-from standup.model import SagittalModel
-from standup.robot_client import parse_robot_address
-from standup.route import write_route_csv
-from standup.routines import stock_routine
-from standup.sensor_log import read_sensor_log
-from simrobot_helpers import qi_client, received, shared_sim_robot, sim_robot_process, sim_robot_running  # noqa: F401  (fixtures)
+from standup.evaluate.routines import stock_routine
+from standup.model.route import write_route_csv
+from standup.model.sagittal import SagittalModel
+from standup.nao.client import parse_robot_address
+from standup.nao.sensor_log import read_sensor_log
 
 LEG_PITCH = [s + j for s in "LR" for j in ("HipPitch", "KneePitch", "AnklePitch")]
 CARRIED = ["LHipYawPitch", "LHipRoll", "LAnkleRoll", "RHipRoll", "RAnkleRoll"]
@@ -274,8 +280,8 @@ def test_sim_robot_stopped_by_sigterm_mid_motion_exits_0_and_send_reports_the_lo
 
 
 def test_the_streamed_log_starts_at_the_last_sample_before_the_commands_move(tmp_path):
-    from standup.robot_client import LogStream, record_keys
-    from standup.sensor_log import SensorLogWriter
+    from standup.nao.client import LogStream, record_keys
+    from standup.nao.sensor_log import SensorLogWriter
 
     keys = record_keys()
     cmd = [i for i, k in enumerate(keys) if k.endswith("Position/Actuator/Value")]
@@ -300,8 +306,8 @@ def test_the_streamed_log_starts_at_the_last_sample_before_the_commands_move(tmp
 
 
 def test_a_streamed_log_whose_commands_never_move_is_written_whole(tmp_path):
-    from standup.robot_client import LogStream, record_keys
-    from standup.sensor_log import SensorLogWriter
+    from standup.nao.client import LogStream, record_keys
+    from standup.nao.sensor_log import SensorLogWriter
 
     keys = record_keys()
     writer = SensorLogWriter(tmp_path / "log.csv", LogStream.headers(keys))

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from standup.exceptions import InputError
-from standup.route import Route, read_route_csv, write_route_csv
-from standup.routines import minimum_jerk, stock_routine
+from standup.evaluate.routines import stock_routine
+from standup.io.exceptions import InputError
+from standup.model.minimum_jerk import minimum_jerk
+from standup.model.route import Route, read_route_csv, write_route_csv
 
 
 def test_round_trip_is_exact(tmp_path):

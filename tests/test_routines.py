@@ -5,14 +5,14 @@ import json
 
 import numpy as np
 import pytest
-
-from standup.checks import check_route
-from standup.cli import main
-from standup.comparison import baseline_band
-from standup.energy import evaluate_motion, motion_from_route
-from standup.route import write_route_csv
-from standup.routines import stock_routine, via_posture_routine
 from conftest import REFERENCE_PARAMS
+
+from standup.cli import main
+from standup.evaluate.checks import check_route
+from standup.evaluate.comparison import baseline_band
+from standup.evaluate.energy import evaluate_motion, motion_from_route
+from standup.evaluate.routines import stock_routine, via_posture_routine
+from standup.model.route import write_route_csv
 
 
 def test_standinit_posture_is_naos_from_the_reference_parameters(model):
@@ -75,7 +75,7 @@ def test_evaluate_writes_the_band_against_stock_only(model, tmp_path):
 
 
 def test_yardstick_rows_quote_the_band_and_the_per_motor_power(model, config):
-    from standup.report import yardstick_rows
+    from standup.evaluate.report import yardstick_rows
 
     routine = via_posture_routine(model)
     a = evaluate_motion(model, motion_from_route(routine, config), config).metrics

@@ -2,7 +2,7 @@
 
 import pytest
 
-from standup.run_spread import quartiles, spread_summary
+from standup.protocol.run_spread import quartiles, spread_summary
 
 
 def row(run, outcome, passed, el=None, le=None):

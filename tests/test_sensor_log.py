@@ -3,12 +3,17 @@
 import numpy as np
 import pytest
 
-from standup import naoqi_joints
-from standup.exceptions import InputError
-from standup.model import SagittalModel
-from standup.routines import stock_routine
-from standup.sensor_log import (SensorLog, almemory_key, find_gaps, planar_route, read_sensor_log,
-                                write_sensor_log_csv)
+from standup.evaluate.differentiate import find_gaps
+from standup.evaluate.routines import stock_routine
+from standup.io.exceptions import InputError
+from standup.model.sagittal import SagittalModel
+from standup.nao.sensor_log import (
+    SensorLog,
+    almemory_key,
+    planar_route,
+    read_sensor_log,
+    write_sensor_log_csv,
+)
 
 JOINTS = ("AnklePitch", "KneePitch", "HipPitch")
 
@@ -165,7 +170,7 @@ def test_a_log_whose_current_fit_fails_gives_strict_json_with_the_reason(model, 
 
 
 def test_a_sensor_log_writer_appends_rows_that_the_reader_reads_at_every_point(model, tmp_path):
-    from standup.sensor_log import SensorLogWriter
+    from standup.nao.sensor_log import SensorLogWriter
 
     route = stock_routine(model)
     log = SensorLog.from_planar(model, route.t, route.q, current=np.full((len(route.t), 3), 0.4))

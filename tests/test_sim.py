@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from standup.config import overlay
-from standup.sim import StandUpSim, action_index
+from standup.config.load import overlay
+from standup.sim.step import StandUpSim, action_index
 
 HOLD = action_index(0, 0)
 
@@ -91,7 +91,7 @@ def test_step_torques_and_zmp_equal_pinocchio(model, config):
 def test_eq5_leaving_a_limit_gives_fail_reward(model, config):
     """Hand-built: drive the knee up (flexion) from Crouch, which sits 0.0026 rad below its limit.
     By default the limit is the range `standup check` allows (Crouch's knee + 1 mrad)."""
-    from standup.checks import position_bounds
+    from standup.model.bounds import position_bounds
 
     cfg = overlay(config, {"sim": {"fall_criterion": "hip", "hip_overhang_m": 1.0}})
     sim = StandUpSim(model, cfg)
@@ -127,8 +127,7 @@ def test_leaving_the_torque_speed_envelope_is_a_limit(model, config):
     """A hand-made state: at rest at Crouch, a knee speed of 80 % of the no-load speed leaves the
     envelope (|tau| / stall + |qd| / w0 > 1 with the static knee torque), 10 % does not; the
     envelope's numbers are computed here from [electrical] by hand."""
-    from standup import sim as simmod
-
+    from standup.sim import step as simmod
     e = config["electrical"]
     stall = e["motors_per_joint"] * e["gear_ratio"] * e["gear_efficiency"] * e["motor_stall_torque_nm"]
     no_load = e["motor_no_load_speed_rpm"] * 2 * np.pi / 60 / e["gear_ratio"]
@@ -219,7 +218,7 @@ def test_eq5_mean_torque_measure_is_the_old_three_minus_mean(model, config):
 
 
 def test_bad_control_step_is_refused_naming_the_key(model, config):
-    from standup.exceptions import InputError
+    from standup.io.exceptions import InputError
 
     with pytest.raises(InputError, match="sim.control_dt_s"):
         StandUpSim(model, overlay(config, {"sim": {"control_dt_s": 0.2}}))

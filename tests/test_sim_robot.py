@@ -5,10 +5,10 @@ import pytest
 from scipy import signal
 from scipy.interpolate import PchipInterpolator
 
-from standup.config import load_config
-from standup.electrical import DCMotorModel
-from standup.model import SagittalModel
-from standup.sim_robot import JOINTS, ALMemory, ALMotion, SimulatedNao, nao_posture
+from standup.config.load import load_config
+from standup.model.electrical import DCMotorModel
+from standup.model.sagittal import SagittalModel
+from standup.nao.sim_robot import JOINTS, ALMemory, ALMotion, SimulatedNao, nao_posture
 
 
 class Clock:
@@ -113,8 +113,7 @@ def test_currents_are_the_dc_model_of_each_legs_rnea_torque(sim):
     """A moving robot: each pitch motor's current is DCMotorModel.motor_current of the sagittal
     model's RNEA torque in its own leg's planar state (speed and acceleration of the planar hip
     through the HipPitch mapping, here by central differences of the mapped angle)."""
-    from standup import naoqi_joints
-
+    from standup.nao import joints as naoqi_joints
     robot, clock, config = sim
     robot.stiffness[:] = 1.0
     goal = nao_posture(robot.model, "stand")
@@ -161,9 +160,10 @@ def test_analyze_log_of_a_sim_robot_recording_equals_evaluate_of_the_same_route(
     """The loop: the stock routine sent to `standup sim-robot` over qi and recorded, then
     `analyze-log` of the recording and `evaluate` of the route, in this run, with one config."""
     from simrobot_helpers import sim_robot_running
+
     from standup.cli import main
-    from standup.route import write_route_csv
-    from standup.routines import stock_routine
+    from standup.evaluate.routines import stock_routine
+    from standup.model.route import write_route_csv
 
     model = SagittalModel()
     route_path, log_path = tmp_path / "stock.csv", tmp_path / "log.csv"

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from standup.cli import main
-from standup.config import load_config
-from standup.model import SagittalModel
-from standup.route import Route, read_route_csv, write_route_csv
-from standup.routines import stock_routine
+from standup.config.load import load_config
+from standup.evaluate.routines import stock_routine
+from standup.model.route import Route, read_route_csv, write_route_csv
+from standup.model.sagittal import SagittalModel
 
 LEARNED = Path(__file__).resolve().parents[1] / "docs" / "reproduce_nao" / "route_4s.csv"
 TOLERANCE_PCT = 5.0  # Eq. 6 and Eq. 8 totals, MuJoCo against standup evaluate
@@ -63,7 +63,7 @@ def test_stock_routine_stands_in_mujoco_and_agrees_with_evaluate(tmp_path, capsy
 @pytest.mark.slow
 def test_learned_routine_stands_in_mujoco_with_its_energy_as_evaluated(nao, config):
     pytest.importorskip("mujoco")
-    from standup.contact_simulation import simulate
+    from standup.contact.simulation import simulate
 
     result = simulate(nao, read_route_csv(LEARNED), config)
     assert result.verdict.name == "stood", result.verdict.reasons
@@ -79,8 +79,8 @@ def test_learned_routine_stands_in_mujoco_with_its_energy_as_evaluated(nao, conf
 @pytest.mark.slow
 def test_optimal_routine_stands_in_mujoco_within_its_motors_envelope(nao, config):
     pytest.importorskip("mujoco")
-    from standup.contact_simulation import simulate
-    from standup.optimal_column import solve_optimal_route
+    from standup.contact.simulation import simulate
+    from standup.optimal.column import solve_optimal_route
 
     route = solve_optimal_route(nao, config, config["evaluation"]["routine_duration_s"])
     result = simulate(nao, route, config)
@@ -96,7 +96,7 @@ def test_optimal_routine_stands_in_mujoco_within_its_motors_envelope(nao, config
 @pytest.mark.slow
 def test_the_optimum_without_the_envelope_falls_in_mujoco(nao, config):
     pytest.importorskip("mujoco")
-    from standup.contact_simulation import simulate
+    from standup.contact.simulation import simulate
 
     route = read_route_csv(LEARNED.parents[1] / "optimal_nao" / "route_optimal_lost_energy_without_envelope.csv")
     result = simulate(nao, route, config)
@@ -116,8 +116,8 @@ def _lean(model, amplitude_rad: float) -> Route:
 @pytest.mark.slow
 def test_a_routine_check_rejects_for_its_zmp_leaving_the_sole_tips_over_in_mujoco(nao, config):
     pytest.importorskip("mujoco")
-    from standup.checks import check_route
-    from standup.contact_simulation import simulate
+    from standup.contact.simulation import simulate
+    from standup.evaluate.checks import check_route
 
     route = _lean(nao, 0.9)
     report = check_route(route, nao, config)
@@ -131,7 +131,7 @@ def test_a_routine_check_rejects_for_its_zmp_leaving_the_sole_tips_over_in_mujoc
 @pytest.mark.slow
 def test_a_lean_that_keeps_the_zmp_on_the_sole_stands_in_mujoco(nao, config):
     pytest.importorskip("mujoco")
-    from standup.contact_simulation import simulate
+    from standup.contact.simulation import simulate
 
     route = _lean(nao, 0.6)  # check refuses its 10 mm margin, but our ZMP never leaves the sole
     result = simulate(nao, route, config)
@@ -162,7 +162,7 @@ TALOS_ROTOR = "[simulate]\nrotor_inertia_kg_m2 = 0.5\n"
 @pytest.mark.parametrize("robot, overlay", [("talos", TALOS_ROTOR), ("romeo", "")])
 def test_reduced_humanoids_stand_in_mujoco_with_their_stock_routine(robot, overlay, tmp_path, capsys):
     pytest.importorskip("mujoco")
-    from standup.contact_simulation import simulate
+    from standup.contact.simulation import simulate
 
     urdf = tmp_path / f"{robot}.urdf"
     assert main(["reduce", "--robot", robot, "--out", str(urdf)]) == 0
@@ -226,7 +226,7 @@ def test_without_mujoco_the_command_names_the_extra_to_install(tmp_path, capsys,
 
 
 def test_reproduce_column_without_mujoco_is_a_note_not_a_failure(nao, config, tmp_path, monkeypatch):
-    from standup.simulate_column import mujoco_column, mujoco_markdown
+    from standup.contact.column import mujoco_column, mujoco_markdown
 
     monkeypatch.setitem(sys.modules, "mujoco", None)
     notes: list[str] = []
@@ -264,7 +264,7 @@ def test_html_replays_the_simulated_robot_tipping_beside_the_commanded_ghost(nao
 @pytest.mark.slow
 def test_reproduce_column_gives_each_routine_its_mujoco_verdict_and_energy(nao, config, tmp_path):
     pytest.importorskip("mujoco")
-    from standup.simulate_column import mujoco_column, mujoco_markdown
+    from standup.contact.column import mujoco_column, mujoco_markdown
 
     notes: list[str] = []
     column = mujoco_column(nao, config, read_route_csv(LEARNED), tmp_path, notes)

@@ -7,10 +7,18 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from standup.config import load_config  # noqa: E402
-from standup.contact_model import (ContactModel, add_floor, add_planar_base, add_sole_box,  # noqa: E402
-                                   build_contact_model, new_spec, set_inertia, sole_contact)
-from standup.model import SagittalModel  # noqa: E402
+from standup.config.load import load_config  # noqa: E402
+from standup.contact.model import (  # noqa: E402
+    ContactModel,
+    add_floor,
+    add_planar_base,
+    add_sole_box,
+    build_contact_model,
+    new_spec,
+    set_inertia,
+    sole_contact,
+)
+from standup.model.sagittal import SagittalModel  # noqa: E402
 
 G = 9.81
 

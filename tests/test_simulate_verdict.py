@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from standup.config import load_config
-from standup.contact_run import SimulationRecord
-from standup.contact_verdict import judge
-from standup.model import SagittalModel
+from standup.config.load import load_config
+from standup.contact.run import SimulationRecord
+from standup.contact.verdict import judge
+from standup.model.sagittal import SagittalModel
 
 
 @pytest.fixture(scope="module")

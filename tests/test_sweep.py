@@ -13,12 +13,12 @@ import time
 from pathlib import Path
 
 import pytest
-
 from protocol_toy import toy_reward, toy_task
-from standup.calibration import CALIBRATION_CSV, run_calibration
-from standup.exceptions import InputError
-from standup.grid import PARAMETERS, grid_from_mapping
-from standup.sweep import Job, RunStore, derive_seed
+
+from standup.io.exceptions import InputError
+from standup.protocol.calibration import CALIBRATION_CSV, run_calibration
+from standup.protocol.grid import PARAMETERS, grid_from_mapping
+from standup.protocol.sweep import RunStore, derive_seed
 
 TESTS = Path(__file__).parent
 CONFIG = {"calibration": {"runs": 2, "best_runs": 4, "seed": 7}, "learning": {}}
@@ -113,8 +113,8 @@ SCRIPT = textwrap.dedent("""
     import sys
     sys.path.insert(0, {tests!r})
     from protocol_toy import toy_task
-    from standup.calibration import run_calibration
-    from standup.grid import grid_from_mapping
+    from standup.protocol.calibration import run_calibration
+    from standup.protocol.grid import grid_from_mapping
     grid = grid_from_mapping({grid!r}, "test", {{}})
     run_calibration(None, {config!r}, grid, out_dir={out!r}, workers=2, progress=False, task=toy_task,
                     payload={{"log": {log!r}, "sleep_s": 0.15}})
@@ -158,7 +158,8 @@ def test_sweep_killed_by_a_signal_resumes_without_redoing_finished_runs(tmp_path
 
 def test_best_of_n_keeps_the_highest_reward_and_copies_its_files(tmp_path):
     from protocol_toy import toy_best_task
-    from standup.calibration import run_best
+
+    from standup.protocol.calibration import run_best
 
     params = {"learning_rate": 0.2, "trace_decay": 0.8, "epsilon_half_life_episodes": 100.0}
     result = run_best(None, CONFIG, params, runs=6, out_dir=tmp_path, workers=1, progress=False,

@@ -8,12 +8,13 @@ import pinocchio as pin
 import pytest
 from scipy.interpolate import CubicSpline
 
-from standup.checks import CHECK_NAMES, check_route
 from standup.cli import main
-from standup.route import Route, write_route_csv
-from standup.routines import minimum_jerk, stock_routine
-from standup.torque_speed import torque_speed_result
-from standup.envelope import TorqueSpeedEnvelope
+from standup.evaluate.checks import CHECK_NAMES, check_route
+from standup.evaluate.routines import stock_routine
+from standup.evaluate.torque_speed import torque_speed_result
+from standup.model.envelope import TorqueSpeedEnvelope
+from standup.model.minimum_jerk import minimum_jerk
+from standup.model.route import Route, write_route_csv
 
 
 def hand_usage(model, config, route, efficiency=None):
@@ -88,8 +89,8 @@ def test_result_reports_the_worst_sample_of_given_arrays():
 def test_check_on_a_computed_motion_equals_the_check_of_the_route(model, config):
     from types import SimpleNamespace
 
-    from standup.differentiate import spline_derivatives
-    from standup.torque_speed import route_torque_speed, torque_speed_check
+    from standup.evaluate.differentiate import spline_derivatives
+    from standup.evaluate.torque_speed import route_torque_speed, torque_speed_check
 
     route = fast_stand_up(model, 0.7)
     q, v, a = spline_derivatives(route.t, route.q)

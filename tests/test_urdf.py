@@ -9,9 +9,9 @@ import subprocess
 
 import numpy as np
 import pytest
-
 from conftest import REFERENCE_PARAMS, REPO
-from standup.model import bundled_urdf
+
+from standup.model.sagittal import bundled_urdf
 
 
 def load_generator():

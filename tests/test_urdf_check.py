@@ -7,10 +7,10 @@ import re
 import shutil
 
 import pytest
-
 from conftest import REPO, run_cli
-from standup.exceptions import InputError
-from standup.urdf_check import validate_urdf
+
+from standup.io.exceptions import InputError
+from standup.model.urdf_check import validate_urdf
 
 BUNDLED = REPO / "urdf" / "nao_sagittal.urdf"
 
@@ -58,7 +58,7 @@ def test_bad_urdf_numbers_and_trees_are_refused_naming_the_element(tmp_path, old
 
 def test_the_bundled_and_example_robot_urdfs_are_valid():
     validate_urdf(BUNDLED)
-    from standup.reduce import example_robot_urdf
+    from standup.humanoids.reduce import example_robot_urdf
 
     for name in ("talos", "icub", "romeo", "g1"):  # what `standup reduce --robot` loads
         validate_urdf(example_robot_urdf(name))
@@ -76,7 +76,7 @@ def test_cli_unreadable_trunk_mass_is_exit_2_with_one_line_and_no_urdfdom_noise(
 
 
 def test_a_chain_link_without_mass_is_refused(tmp_path):
-    from standup.model import SagittalModel
+    from standup.model.sagittal import SagittalModel
 
     text = BUNDLED.read_text()
     start = text.index("<inertial>", text.index('<link name="trunk"'))

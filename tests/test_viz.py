@@ -21,10 +21,10 @@ import pytest
 import umsgpack
 
 from standup.cli import main
-from standup.config import load_config
-from standup.model import SagittalModel
-from standup.route import Route, write_route_csv
-from standup.routines import stock_routine
+from standup.config.load import load_config
+from standup.evaluate.routines import stock_routine
+from standup.model.route import Route, write_route_csv
+from standup.model.sagittal import SagittalModel
 from viz.scene import shape_colour
 from viz.shapes import read_shapes
 from viz.timeline import frame_times, make_track

@@ -186,7 +186,7 @@ def build(params: dict) -> tuple[str, str]:
         p = postures[key]
         toml.append(f"\n[{name}]\nankle = {p['AnklePitch']:.10g}\nknee = {p['KneePitch']:.10g}\nhip = {planar_hip[key]:.10g}\n")
     # StandInit, the posture ALRobotPosture passes on its way from Crouch to Stand (the second stock
-    # reconstruction, standup/routines.py): its HipYawPitch and HipRoll are 0, so the planar hip is its HipPitch
+    # reconstruction, standup/evaluate/routines.py): its HipYawPitch and HipRoll are 0, so the planar hip is its HipPitch
     p = postures["StandInit"]
     if p["HipYawPitch"] != 0 or p["HipRoll"] != 0:
         raise SystemExit("StandInit turns HipYawPitch or HipRoll: its planar hip needs planar_equivalent_hip_pitch_rad")

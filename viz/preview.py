@@ -5,13 +5,20 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-
-from standup.exceptions import InputError
-from standup.files import atomic_write_text
-from standup.route import Route
-from viz.scene import (Placement, animate, draw_routine, marker_y, set_backdrop, set_side_camera,
-                       side_by_side_offsets, swept_box)
+from standup.io.exceptions import InputError
+from standup.io.files import atomic_write_text
+from standup.model.route import Route
 from viz.overlay import overlay_html, with_overlay
+from viz.scene import (
+    Placement,
+    animate,
+    draw_routine,
+    marker_y,
+    set_backdrop,
+    set_side_camera,
+    side_by_side_offsets,
+    swept_box,
+)
 from viz.shapes import read_shapes
 from viz.timeline import Track, frame_times, make_track
 

@@ -7,9 +7,17 @@ from pathlib import Path
 
 import numpy as np
 
-from standup.exceptions import InputError
+from standup.io.exceptions import InputError
 from viz.preview import check_viz_config, write_html
-from viz.scene import Placement, animate, draw_routine, marker_y, set_backdrop, set_side_camera, swept_box
+from viz.scene import (
+    Placement,
+    animate,
+    draw_routine,
+    marker_y,
+    set_backdrop,
+    set_side_camera,
+    swept_box,
+)
 from viz.server import MeshcatSession
 from viz.shapes import read_shapes
 from viz.timeline import Track, frame_times, make_track

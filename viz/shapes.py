@@ -7,8 +7,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from standup.exceptions import InputError
-from standup.urdf_check import captured_stderr
+from standup.io.exceptions import InputError
+from standup.model.urdf_check import captured_stderr
 
 
 @dataclass(frozen=True)

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from standup.energy import motion_from_route
-from standup.route import Route
+from standup.evaluate.energy import motion_from_route
+from standup.model.route import Route
 
 
 @dataclass
@@ -34,7 +34,7 @@ def make_track(name: str, route: Route, model, times: np.ndarray, config: dict) 
     """Sample ``route`` at ``times`` (s): joint angles interpolated linearly (held at the last
     posture past the end), CoM from Pinocchio, and the ZMP exactly as ``standup evaluate`` gets
     it: ``model.zmp`` on the ``[evaluation]`` grid with the exact (spline) velocities and
-    accelerations (``standup.energy.motion_from_route``), then interpolated to the frames."""
+    accelerations (``standup.evaluate.energy.motion_from_route``), then interpolated to the frames."""
     motion = motion_from_route(route, config, label=name)
     zmp_grid = np.array([model.zmp(q, v, a) for q, v, a in zip(motion.q, motion.v, motion.a)])
     q = np.column_stack([np.interp(times, route.t, route.q[:, j]) for j in range(3)])

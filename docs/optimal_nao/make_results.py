@@ -20,9 +20,9 @@ HERE = Path(__file__).resolve().parent
 
 def _route_entry(model, config, route, solver=None) -> dict:
     """What the README says about one route: `standup evaluate`'s totals, the check, the motor usage."""
-    from standup.checks import check_route
-    from standup.energy import evaluate_motion, motion_from_route
-    from standup.optimal import route_usage
+    from standup.evaluate.checks import check_route
+    from standup.evaluate.energy import evaluate_motion, motion_from_route
+    from standup.optimal.solve import route_usage
 
     m = evaluate_motion(model, motion_from_route(route, config), config).metrics
     report = check_route(route, model, config)
@@ -45,8 +45,14 @@ def _route_entry(model, config, route, solver=None) -> dict:
 def _solve(model, config, objective, envelope=True):
     """(OptimalResult, solver-grid summary) of one optimum; ``envelope=False`` drops the motor line
     (the optimum as it was before the envelope, for comparison only)."""
-    from standup.optimal import (ElectricalObjective, StandUpProblem, electrical_power_of, problem_bounds, solve)
-    from standup.route import Route
+    from standup.model.route import Route
+    from standup.optimal.solve import (
+        ElectricalObjective,
+        StandUpProblem,
+        electrical_power_of,
+        problem_bounds,
+        solve,
+    )
 
     o = config["optimal"]
     problem = StandUpProblem(model, o["duration_s"], int(round(o["duration_s"] / o["knot_spacing_s"])),
@@ -68,10 +74,10 @@ def _solve(model, config, objective, envelope=True):
 
 
 def make(out: Path = HERE) -> dict:
-    from standup.comparison import stock_reconstructions
-    from standup.config import load_config
-    from standup.model import SagittalModel
-    from standup.route import write_route_csv
+    from standup.config.load import load_config
+    from standup.evaluate.comparison import stock_reconstructions
+    from standup.model.route import write_route_csv
+    from standup.model.sagittal import SagittalModel
 
     model, config = SagittalModel(), load_config()
     results = {"config": {"gear_efficiency": config["electrical"]["gear_efficiency"],

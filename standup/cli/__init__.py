@@ -7,7 +7,7 @@ import importlib
 import os
 import sys
 
-from standup.exceptions import CheckFailed, InputError
+from standup.io.exceptions import CheckFailed, InputError
 
 #: Exit code after the reader of stdout went away (``standup model | head -1``): 128 + SIGPIPE, as a
 #: command killed by the signal reports it.

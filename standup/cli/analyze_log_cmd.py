@@ -5,14 +5,15 @@ from __future__ import annotations
 import math
 import sys
 
-from standup import report
-from standup.config import config_to_toml, load_config
-from standup.electrical import DCMotorModel, fit_torque_constant
-from standup.energy import Motion, evaluate_motion, motion_from_log
-from standup.exceptions import InputError
-from standup.files import atomic_write_json, atomic_write_text, prepare_out_dir
-from standup.model import SagittalModel
-from standup.sensor_log import read_sensor_log
+from standup.config.load import config_to_toml, load_config
+from standup.evaluate import report
+from standup.evaluate.energy import Motion, evaluate_motion
+from standup.io.exceptions import InputError
+from standup.io.files import atomic_write_json, atomic_write_text, prepare_out_dir
+from standup.model.electrical import DCMotorModel, fit_torque_constant
+from standup.model.sagittal import SagittalModel
+from standup.nao.log_motion import motion_from_log
+from standup.nao.sensor_log import read_sensor_log
 
 
 def add_parser(sub) -> None:

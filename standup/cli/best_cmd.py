@@ -21,10 +21,10 @@ def add_parser(sub) -> None:
 
 def checked_winner(model, config: dict, result, notes: list[str]) -> dict:
     """Choose the routine among ``result``'s runs as ``standup reproduce`` does
-    (``standup.reproduce.select_winner``, ``[reproduce] require_check``) and check it. Returns
+    (``standup.protocol.reproduce.select_winner``, ``[reproduce] require_check``) and check it. Returns
     {record, paper_pick, passed, failed (check names)}."""
-    from standup.checks import check_route
-    from standup.reproduce import select_winner
+    from standup.evaluate.checks import check_route
+    from standup.protocol.reproduce import select_winner
 
     record, _, routine, paper_pick = select_winner(model, config, config, result, notes)
     report = check_route(routine, model, config)
@@ -34,9 +34,9 @@ def checked_winner(model, config: dict, result, notes: list[str]) -> dict:
 
 def record_selection(result, choice: dict, config: dict, notes: list[str]) -> None:
     """Make ``winner/`` and ``best.json`` name the chosen run and say how it was chosen and checked."""
-    from standup.calibration import BEST_JSON, WINNER_DIR, _replace_dir
-    from standup.files import atomic_write_json
-    from standup.sweep import RUNS_DIR
+    from standup.io.files import atomic_write_json
+    from standup.protocol.calibration import BEST_JSON, WINNER_DIR, _replace_dir
+    from standup.protocol.sweep import RUNS_DIR
 
     out = result.out_dir
     record = choice["record"]
@@ -55,12 +55,12 @@ def record_selection(result, choice: dict, config: dict, notes: list[str]) -> No
 
 
 def run(args) -> int:
-    from standup.calibration import load_best_params, run_best
     from standup.cli.calibrate_cmd import stop_on_sigterm
-    from standup.config import check_option, check_workers, load_config
-    from standup.files import locked_out_dir
-    from standup.model import SagittalModel
-    from standup.sim import check_sim_config
+    from standup.config.load import check_option, check_workers, load_config
+    from standup.io.files import locked_out_dir
+    from standup.model.sagittal import SagittalModel
+    from standup.protocol.calibration import load_best_params, run_best
+    from standup.sim.step import check_sim_config
 
     stop_on_sigterm()
     doc = load_best_params(args.params)

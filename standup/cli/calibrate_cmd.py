@@ -5,7 +5,7 @@ from __future__ import annotations
 import signal
 import sys
 
-from standup.backends import BACKENDS
+from standup.protocol.backends import BACKENDS
 
 
 def add_parser(sub) -> None:
@@ -36,12 +36,12 @@ def stop_on_sigterm() -> None:
 
 
 def run(args) -> int:
-    from standup.calibration import run_calibration
-    from standup.config import check_option, check_workers, load_config
-    from standup.files import locked_out_dir
-    from standup.grid import PARAMETERS, load_grid
-    from standup.model import SagittalModel
-    from standup.sim import check_sim_config
+    from standup.config.load import check_option, check_workers, load_config
+    from standup.io.files import locked_out_dir
+    from standup.model.sagittal import SagittalModel
+    from standup.protocol.calibration import run_calibration
+    from standup.protocol.grid import PARAMETERS, load_grid
+    from standup.sim.step import check_sim_config
 
     stop_on_sigterm()
     config = load_config(args.config)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from standup.checks import check_route, format_report
-from standup.config import load_config
-from standup.model import SagittalModel
-from standup.route import read_route_csv
+from standup.config.load import load_config
+from standup.evaluate.checks import check_route, format_report
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
 
 
 def add_parser(sub) -> None:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from standup.config import check_option, load_config
-from standup.files import prepare_out_dir
-from standup.model import SagittalModel
+from standup.config.load import check_option, load_config
+from standup.io.files import prepare_out_dir
+from standup.model.sagittal import SagittalModel
 
 
 def add_parser(sub) -> None:
@@ -26,9 +26,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from standup.compare import run_compare
-    from standup.compare_learners import get_learner
-    from standup.exceptions import InputError
+    from standup.io.exceptions import InputError
+    from standup.protocol.compare import run_compare
+    from standup.protocol.compare_learners import get_learner
 
     names = args.learner or ["qlambda"]
     if len(set(names)) != len(names):

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import sys
 
-from standup.comparison import load_motion, write_comparison
-from standup.config import load_config
-from standup.files import refuse_earlier_run, staged_out_dir
-from standup.model import SagittalModel
-from standup.optimal_column import optimal_motion
+from standup.config.load import load_config
+from standup.evaluate.comparison import load_motion, write_comparison
+from standup.io.files import refuse_earlier_run, staged_out_dir
+from standup.model.sagittal import SagittalModel
+from standup.nao.log_motion import read_log_motion
+from standup.optimal.column import optimal_motion
 
 
 def _share(x) -> str:
@@ -34,8 +35,8 @@ def run(args) -> int:
     config = load_config(args.config)
     refuse_earlier_run(args.out, args.force)  # before the work, not after
     model = SagittalModel(args.urdf)
-    routine = load_motion(args.route, model, config)
-    baseline = load_motion(args.baseline, model, config)
+    routine = load_motion(args.route, model, config, read_log=read_log_motion)
+    baseline = load_motion(args.baseline, model, config, read_log=read_log_motion)
     optimal_notes: list[str] = []
     optimal = optimal_motion(args.optimal, model, config, progress=True, notes=optimal_notes)
     with staged_out_dir(args.out, args.force) as stage:

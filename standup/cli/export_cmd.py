@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import sys
 
-from standup import naoqi_export
-from standup.checks import format_report
 from standup.cli.check_cmd import load_and_check
-from standup.files import atomic_write_text, refuse_existing_file
+from standup.evaluate.checks import format_report
+from standup.io.files import atomic_write_text, refuse_existing_file
+from standup.nao import export as naoqi_export
 
 FORMATS = ("naoqi-json", "naoqi-py")
 

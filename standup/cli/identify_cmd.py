@@ -7,10 +7,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from standup.config import load_config
-from standup.files import atomic_write_bytes, atomic_write_text, refuse_existing_file
-from standup.identify import JOINTS, identify_log, motor_toml, simulated_response
-from standup.sensor_log import read_sensor_log
+from standup.config.load import load_config
+from standup.io.files import atomic_write_bytes, atomic_write_text, refuse_existing_file
+from standup.nao.identify import JOINTS, identify_log, motor_toml, simulated_response
+from standup.nao.sensor_log import read_sensor_log
 
 
 def add_parser(sub) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from standup.config import check_option, load_config
+from standup.config.load import check_option, load_config
 
 
 def add_parser(sub) -> None:
@@ -22,12 +22,11 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from tqdm import tqdm
 
-    from standup.files import staged_out_dir
-    from standup.learning import learn
-    from standup.model import SagittalModel
-    from standup.run_files import write_run
-
-    from standup.sim import check_sim_config
+    from standup.io.files import staged_out_dir
+    from standup.learn.qlambda import learn
+    from standup.learn.run_files import write_run
+    from standup.model.sagittal import SagittalModel
+    from standup.sim.step import check_sim_config
 
     config = load_config(args.config)
     check_sim_config(config, args.config or "defaults")

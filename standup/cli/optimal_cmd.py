@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from standup.config import CHOICES, check_option, config_to_toml, load_config
-from standup.exceptions import CheckFailed
-from standup.files import atomic_write_json, atomic_write_text, staged_out_dir
-from standup.model import SagittalModel
-from standup.optimal import optimal_route, stock_trajectory, summarize
-from standup.route import write_route_csv
+from standup.config.load import CHOICES, check_option, config_to_toml, load_config
+from standup.io.exceptions import CheckFailed
+from standup.io.files import atomic_write_json, atomic_write_text, staged_out_dir
+from standup.model.route import write_route_csv
+from standup.model.sagittal import SagittalModel
+from standup.optimal.solve import optimal_route, stock_trajectory, summarize
 
 
 def add_parser(sub) -> None:
@@ -67,7 +67,7 @@ def plot(path, result, stock, stock_tau) -> None:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
-    from standup.files import atomic_write_bytes
+    from standup.io.files import atomic_write_bytes
 
     atomic_write_bytes(path, buf.getvalue())
 

@@ -8,11 +8,11 @@ import time
 import webbrowser
 from pathlib import Path
 
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.model import SagittalModel
-from standup.route import read_route_csv
-from standup.routines import stock_routine
+from standup.config.load import load_config
+from standup.evaluate.routines import stock_routine
+from standup.io.exceptions import InputError
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
 
 
 def add_parser(sub) -> None:

@@ -4,14 +4,19 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.files import atomic_write_bytes, atomic_write_text
-from standup.leg_mapping import (load_mapping, load_posture_file, shipped_mapping_path, shipped_posture_path,
-                                 shipped_robots)
-from standup.model import SagittalModel
-from standup.postures import postures_path
-from standup.reward_scale import reward_check
+from standup.config.load import load_config
+from standup.humanoids.mapping import (
+    load_mapping,
+    load_posture_file,
+    shipped_mapping_path,
+    shipped_posture_path,
+    shipped_robots,
+)
+from standup.io.exceptions import InputError
+from standup.io.files import atomic_write_bytes, atomic_write_text
+from standup.learn.reward_scale import reward_check
+from standup.model.postures import postures_path
+from standup.model.sagittal import SagittalModel
 
 
 def add_parser(sub) -> None:
@@ -38,7 +43,7 @@ def resolve_inputs(args) -> tuple[Path, Path, Path | None]:
             raise InputError("--robot", f"no mapping file is shipped for '{args.robot}' (shipped: "
                                         f"{', '.join(shipped_robots())}); write one and pass --map F (see the README section 'Bring your own humanoid')")
         mapping = load_mapping(mapping_file)
-        from standup.reduce import example_robot_urdf
+        from standup.humanoids.reduce import example_robot_urdf
 
         urdf = example_robot_urdf(mapping.example_robot_data or args.robot)
         posture = Path(args.posture) if args.posture else shipped_posture_path(args.robot)
@@ -52,9 +57,13 @@ def resolve_inputs(args) -> tuple[Path, Path, Path | None]:
 
 
 def run(args) -> int:
-    from standup.reduce import check_leg_chains, load_full_robot, reduce_humanoid
-    from standup.reduced_postures import derive_postures
-    from standup.reduced_urdf import com_function, postures_text, urdf_bytes
+    from standup.humanoids.postures import derive_postures
+    from standup.humanoids.reduce import (
+        check_leg_chains,
+        load_full_robot,
+        reduce_humanoid,
+    )
+    from standup.humanoids.urdf_writer import com_function, postures_text, urdf_bytes
 
     config = load_config(args.config)
     out = Path(args.out)

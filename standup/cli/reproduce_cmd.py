@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from standup.config import check_workers, load_config
-from standup.files import locked_out_dir, prepare_out_dir
-from standup.model import SagittalModel
+from standup.config.load import check_workers, load_config
+from standup.io.files import locked_out_dir, prepare_out_dir
+from standup.model.sagittal import SagittalModel
 
 
 def add_parser(sub) -> None:
@@ -22,7 +22,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from standup.reproduce import run_reproduce
+    from standup.protocol.reproduce import run_reproduce
 
     config = load_config(args.config)
     check_workers("--workers", args.workers, config)

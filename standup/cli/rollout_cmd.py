@@ -20,13 +20,13 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from standup.config import config_to_toml, load_config
-    from standup.files import atomic_write_json, atomic_write_text, prepare_out_dir
-    from standup.model import SagittalModel
-    from standup.policy import Policy, binning_arrays
-    from standup.resample import route_4s
-    from standup.route import write_route_csv
-    from standup.sim import check_sim_config
+    from standup.config.load import config_to_toml, load_config
+    from standup.io.files import atomic_write_json, atomic_write_text, prepare_out_dir
+    from standup.learn.policy import Policy, binning_arrays
+    from standup.learn.resample import route_4s
+    from standup.model.route import write_route_csv
+    from standup.model.sagittal import SagittalModel
+    from standup.sim.step import check_sim_config
 
     q_path = Path(args.q_table)
     beside = q_path.with_name("config.toml")

@@ -9,11 +9,11 @@ import time
 
 from tqdm import tqdm
 
-from standup import robot_client
-from standup.checks import format_report
 from standup.cli.check_cmd import load_and_check
-from standup.exceptions import CheckFailed
-from standup.sensor_log import SensorLogWriter, check_new_log_path
+from standup.evaluate.checks import format_report
+from standup.io.exceptions import CheckFailed
+from standup.nao import client as robot_client
+from standup.nao.sensor_log import SensorLogWriter, check_new_log_path
 
 #: Exit code of a robot link that broke (or a robot that failed) during the posture move or the routine.
 EXIT_LINK_LOST = 3

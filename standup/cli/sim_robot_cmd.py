@@ -8,10 +8,10 @@ import signal
 import sys
 import threading
 
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.model import SagittalModel
-from standup.robot_client import parse_robot_address
+from standup.config.load import load_config
+from standup.io.exceptions import InputError
+from standup.model.sagittal import SagittalModel
+from standup.nao.client import parse_robot_address
 
 #: How long (s) a stopping robot waits for the service calls in flight to return.
 SHUTDOWN_WAIT_S = 5.0
@@ -53,8 +53,8 @@ def check_listen_address(address: str, allow_remote: bool) -> str:
 
 
 def run(args) -> int:
-    from standup.electrical import DCMotorModel
-    from standup.sim_robot import SimulatedNao, serve
+    from standup.model.electrical import DCMotorModel
+    from standup.nao.sim_robot import SimulatedNao, serve
 
     address = check_listen_address(args.listen, args.allow_remote)
     config = load_config(args.config)

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from standup.config import load_config
-from standup.exceptions import InputError
-from standup.files import prepare_out_dir
-from standup.model import SagittalModel
-from standup.route import read_route_csv
+from standup.config.load import load_config
+from standup.io.exceptions import InputError
+from standup.io.files import prepare_out_dir
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
 
 
 def add_parser(sub) -> None:
@@ -27,7 +27,7 @@ def add_parser(sub) -> None:
 def _load_route(spec: str, model, config):
     """The route file, or the model's stock routine over [evaluation] routine_duration_s at its dt_s."""
     if spec == "stock":
-        from standup.routines import stock_routine
+        from standup.evaluate.routines import stock_routine
 
         ev = config["evaluation"]
         return stock_routine(model, ev["routine_duration_s"], ev["dt_s"])
@@ -43,9 +43,9 @@ def _check_html(path, force: bool) -> None:
 
 
 def run(args) -> int:
-    from standup.contact_model import require_mujoco
-    from standup.contact_run import check_simulate_config
-    from standup.servo import envelope_for
+    from standup.contact.model import require_mujoco
+    from standup.contact.run import check_simulate_config
+    from standup.contact.servo import envelope_for
 
     require_mujoco()
     config = load_config(args.config)
@@ -57,8 +57,8 @@ def run(args) -> int:
         _check_html(args.html, args.force)
     out = prepare_out_dir(args.out, args.force)
 
-    from standup.contact_simulation import simulate
-    from standup.simulate_files import FIGURE, write_outputs
+    from standup.contact.files import FIGURE, write_outputs
+    from standup.contact.simulation import simulate
 
     result = simulate(model, route, config)
     write_outputs(out, model, args.route, result.record, result.verdict, result.agreement, result.evaluation,

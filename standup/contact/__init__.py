@@ -1,0 +1,1 @@
+"""Contact simulation in MuJoCo: model, servos, run, verdict and agreement with our model."""

@@ -1,0 +1,130 @@
+"""Run a route in the MuJoCo contact model: the servos follow it, every servo period is recorded."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from standup.contact.model import build_contact_model, require_mujoco, sole_contact
+from standup.contact.servo import Servo
+from standup.evaluate.differentiate import spline_derivatives
+from standup.io.exceptions import InputError
+from standup.model.route import Route
+
+
+@dataclass
+class SimulationRecord:
+    """Every servo period k at time t[k] (s, 0 = the route's start): the state, and what MuJoCo
+    computed at it. base (N, 3): x m, z m, pitch rad; q, qd, qdd (N, 3) joints (rad, rad/s, rad/s^2,
+    qdd the integrator's own over the period's first physics step: (qd after it - qd) / timestep); tau (N, 3) actuator torques N m; command
+    (N, 3) the route's angle; q_ref (N, 3) the motor model's output the servos track; limit (N, 3)
+    the torque limit in force; normal_force (N,) N; cop_x (N,) centre of pressure in the foot frame
+    m (nan without contact); heel_z, toe_z (N,) sole edge heights m; com (N, 2) world CoM x, z m;
+    com_cmd_z (N,) the commanded posture's CoM height (foot frame) m."""
+
+    t: np.ndarray
+    base: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    tau: np.ndarray
+    command: np.ndarray
+    q_ref: np.ndarray
+    limit: np.ndarray
+    normal_force: np.ndarray
+    cop_x: np.ndarray
+    heel_z: np.ndarray
+    toe_z: np.ndarray
+    com: np.ndarray
+    com_cmd_z: np.ndarray
+    route_duration_s: float
+    stopped_early: bool
+    envelope_note: str
+    gains: dict
+
+
+def check_simulate_config(config: dict) -> None:
+    """InputError for [simulate] values the run cannot take (steps that do not nest, a fraction)."""
+    sim = config["simulate"]
+    dt, period = sim["timestep_s"], sim["servo_period_s"]
+    if not 5e-5 - 1e-12 <= dt <= 1e-3 + 1e-12:
+        raise InputError("config", f"'simulate.timestep_s' must be in [5e-05, 0.001] s, not {dt}")
+    for key, step, base in (("servo_period_s", period, dt), ("record_dt_s", sim["record_dt_s"], period)):
+        ratio = step / base
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise InputError("config", f"'simulate.{key}' must be a whole multiple of {base} s")
+    if not 0 < sim["fall_com_height_fraction"] < 1:
+        raise InputError("config", "'simulate.fall_com_height_fraction' must be in (0, 1)")
+
+
+def commands_at(route: Route, t) -> np.ndarray:
+    """The route's commanded angles (rad) at times ``t`` (s): the not-a-knot cubic spline through
+    its samples (``differentiate.spline_derivatives``, the project's definition of the motion a
+    route asks for; NAO's ALMotion.angleInterpolation, which plays our routes, interpolates its
+    keys smoothly too), the last sample held after the end."""
+    t = np.asarray(t, float)
+    inside = np.clip(t, route.t[0], route.t[-1])
+    q, _, _ = spline_derivatives(route.t, route.q, inside)
+    return np.where((t > route.t[-1])[:, None], route.q[-1], q)
+
+
+def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
+    """Put the robot at the route's first posture on the floor, let the contact settle for
+    ``preroll_s``, then play the route and hold its last posture for ``settle_s``. Records one
+    sample per servo period; stops early when the foot pitches beyond ``fall_pitch_rad`` (it has
+    toppled)."""
+    mujoco = require_mujoco()
+    check_simulate_config(config)
+    sim = config["simulate"]
+    cm = build_contact_model(model, config)
+    mj, data = cm.model, mujoco.MjData(cm.model)
+    period = float(sim["servo_period_s"])
+    substeps = int(round(period / mj.opt.timestep))
+    jq = cm.joint_qpos
+    q0 = route.q[0]
+    servo = Servo(model, config, q0, period)
+    servo.configure(mj)
+    # start in the servos' static deflection under gravity, foot fixed (no drop at the first step)
+    data.qpos[jq] = q0 - model.gravity_torques(q0) / servo.kp
+    data.ctrl[:3] = servo.setpoint()
+    for _ in range(int(round(sim["preroll_s"] / period))):
+        servo.set_limit(mj, data.qvel[3:6])
+        mujoco.mj_step(mj, data, substeps)
+    n = int(np.ceil((route.duration_s + sim["settle_s"]) / period - 1e-9)) + 1
+    t = np.arange(n) * period
+    command = commands_at(route, t)
+    com_cmd_z = np.array([model.com(c)[1] for c in command])
+    rec = {k: np.full((n, 3), np.nan) for k in ("base", "q", "qd", "tau", "q_ref", "limit")}
+    rec.update({k: np.full(n, np.nan) for k in ("normal_force", "cop_x", "heel_z", "toe_z")})
+    rec["com"] = np.full((n, 2), np.nan)
+    qd_next = np.full((n, 3), np.nan)
+    stopped, last = False, n
+    for k in range(n):
+        base = data.qpos[:3].copy()
+        rec["base"][k], rec["q"][k], rec["qd"][k] = base, data.qpos[jq], data.qvel[3:6]
+        rec["q_ref"][k] = servo.q_ref
+        rec["limit"][k] = servo.set_limit(mj, data.qvel[3:6])
+        setpoints = servo.advance(command[k], substeps)
+        data.ctrl[:3] = setpoints[0]
+        mujoco.mj_step(mj, data)  # forward at t[k] (forces, contacts, sites), then integrate one physics step
+        qd_next[k] = data.qvel[3:6]
+        rec["tau"][k] = data.actuator_force[:3]
+        rec["normal_force"][k], rec["cop_x"][k] = sole_contact(cm, data, base)
+        rec["heel_z"][k], rec["toe_z"][k] = data.site_xpos[cm.heel_site][2], data.site_xpos[cm.toe_site][2]
+        rec["com"][k] = data.subtree_com[cm.foot_body][[0, 2]]
+        for setpoint in setpoints[1:]:
+            data.ctrl[:3] = setpoint
+            mujoco.mj_step(mj, data)
+        if abs(base[2]) > sim["fall_pitch_rad"]:
+            stopped, last = True, k + 1
+            break
+    keep = slice(0, last)
+    qdd = (qd_next[keep] - rec["qd"][keep]) / mj.opt.timestep
+    return SimulationRecord(
+        t=t[keep], base=rec["base"][keep], q=rec["q"][keep], qd=rec["qd"][keep], qdd=qdd, tau=rec["tau"][keep],
+        command=command[keep], q_ref=rec["q_ref"][keep], limit=rec["limit"][keep],
+        normal_force=rec["normal_force"][keep], cop_x=rec["cop_x"][keep], heel_z=rec["heel_z"][keep],
+        toe_z=rec["toe_z"][keep], com=rec["com"][keep], com_cmd_z=com_cmd_z[keep],
+        route_duration_s=route.duration_s, stopped_early=stopped, envelope_note=servo.envelope_note,
+        gains={"kp_nm_rad": servo.kp.tolist(), "kd_nms_rad": servo.kd.tolist()})

@@ -1,0 +1,385 @@
+"""Tabular Watkins Q(lambda) that learns the Crouch-to-Stand motion; the episode loop is compiled.
+
+States: ankle and knee angle bins (``angle_bin_rad``, the paper's pi/20) and ankle and knee velocity
+bins (``velocity_bin_rad_s``, 0.1 rad/s, centred on 0, clipped at +- ``velocity_range_fraction`` of
+the ankle's and knee's URDF velocity limit: the range comes from the robot).
+Actions: the simulator's 9 (``standup.sim.step``). Exploration: epsilon-greedy, epsilon halving every
+``epsilon_half_life_episodes``; greedy ties are broken at random. Watkins: traces are cut after an
+exploratory action. Traces are "replacing" by default (a visit sets e(s, a) = 1 and clears the other
+actions of s): the agent stays many control steps in one coarse bin, where accumulating traces
+would grow far past 1. Traces are kept as a short sparse list (dropped below ``trace_cutoff``).
+A run is bit-for-bit reproducible from its seed: the random numbers come from a SplitMix64 stream
+held in an array, and nothing else is random.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from standup.io.exceptions import InputError
+from standup.model import kernel
+from standup.model.motor import MotorModel
+from standup.model.route import Route
+from standup.sim import step as sim
+
+# Learning parameter vector layout (float64).
+L_ALPHA, L_LAMBDA, L_GAMMA, L_EPS0, L_EPS_HALF, L_EPS_MIN, L_CUTOFF, L_REPLACING = range(8)
+L_ANGLE_BIN, L_VEL_BIN, L_ANKLE_LO, L_KNEE_LO, L_NA, L_NK, L_NV, L_VHALF = range(8, 16)
+N_LEARN = 16
+
+OUTCOME_NAMES = sim.OUTCOMES  # index = outcome code
+
+
+@dataclass
+class LearningResult:
+    """One learning run: the Q table, per-episode records and the greedy policy's rollout."""
+
+    q_table: np.ndarray             # (n_states, 9)
+    episode_rewards: np.ndarray     # (episodes,) Eq. 5 reward of each episode
+    episode_steps: np.ndarray       # (episodes,) control steps of each episode
+    episode_outcomes: np.ndarray    # (episodes,) outcome code (standup.sim.step.OUTCOMES)
+    greedy_reward: float            # reward of the greedy rollout after learning
+    greedy_outcome: str             # "stood", "fell", "limit" or "timeout"
+    greedy_route: Route             # greedy rollout's joint angles at the control rate, from t = 0
+    steps_total: int                # control steps simulated while learning (rollout excluded)
+    wall_s: float                   # wall time of learning + rollout (s), compilation excluded
+    seed: int = 0
+    greedy_trace: dict = field(default_factory=dict)  # v, a, tau, zmp, com of the rollout (arrays)
+    config: dict = field(default_factory=dict)
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.steps_total / self.wall_s if self.wall_s > 0 else float("nan")
+
+
+# ------------------------------------------------------------------ layout
+def learning_params(model, config: dict) -> np.ndarray:
+    """The learner's parameter vector (binning from the model's limits and the config)."""
+    ln, rw = config["learning"], config["reward"]
+    p = np.zeros(N_LEARN)
+    p[L_ALPHA] = ln["learning_rate"]
+    p[L_LAMBDA] = ln["trace_decay"]
+    p[L_GAMMA] = ln["discount"]
+    p[L_EPS0] = ln["epsilon_start"]
+    p[L_EPS_HALF] = ln["epsilon_half_life_episodes"]
+    p[L_EPS_MIN] = ln["epsilon_min"]
+    p[L_CUTOFF] = ln["trace_cutoff"]
+    p[L_REPLACING] = 1.0 if ln["trace_kind"] == "replacing" else 0.0
+    abin, vbin = ln["angle_bin_rad"], ln["velocity_bin_rad_s"]
+    p[L_ANGLE_BIN], p[L_VEL_BIN] = abin, vbin
+    tol = rw["limit_tolerance_rad"]
+    lo, hi = model.limits.lower - tol, model.limits.upper + tol
+    p[L_ANKLE_LO], p[L_KNEE_LO] = lo[0], lo[1]
+    p[L_NA] = max(1, math.ceil((hi[0] - lo[0]) / abin))
+    p[L_NK] = max(1, math.ceil((hi[1] - lo[1]) / abin))
+    half = max(0, math.ceil(velocity_range(model, config) / vbin - 0.5))
+    p[L_VHALF] = half
+    p[L_NV] = 2 * half + 1
+    if n_states(p) > ln["max_states"]:
+        raise InputError("[learning]", f"angle_bin_rad, velocity_bin_rad_s and velocity_range_fraction make "
+                         f"{n_states(p)} states, more than max_states = {ln['max_states']}")
+    return p
+
+
+def velocity_range(model, config: dict) -> float:
+    """Velocity (rad/s) beyond which joint speeds share the outermost state bin: ``[learning]
+    velocity_range_fraction`` of the larger of the ankle's and knee's URDF velocity limits."""
+    fraction = config["learning"]["velocity_range_fraction"]
+    if not 0 < fraction <= 1:
+        raise InputError("config", f"'learning.velocity_range_fraction' must lie in (0, 1], not {fraction}")
+    return float(min(fraction * np.max(model.limits.velocity[:2]), config["learning"]["velocity_range_rad_s"]))
+
+
+def n_states(lp: np.ndarray) -> int:
+    """Number of discrete states."""
+    return int(lp[L_NA] * lp[L_NK] * lp[L_NV] * lp[L_NV])
+
+
+# -------------------------------------------------------------- compiled
+@njit(cache=True)
+def _next_u64(rng):
+    """SplitMix64: advance rng[0] (uint64) and return the next 64-bit output."""
+    rng[0] += np.uint64(0x9E3779B97F4A7C15)
+    z = rng[0]
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True)
+def uniform(rng):
+    """A float in [0, 1) with 53 random bits."""
+    return float(_next_u64(rng) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True)
+def randint(rng, n):
+    """An integer in 0..n-1."""
+    return int(uniform(rng) * n)
+
+
+@njit(cache=True)
+def state_index(lp, x):
+    """Discrete state of the simulator state ``x``."""
+    na = int(lp[L_NA])
+    nk = int(lp[L_NK])
+    nv = int(lp[L_NV])
+    half = int(lp[L_VHALF])
+    ia = int(math.floor((x[sim.X_Q] - lp[L_ANKLE_LO]) / lp[L_ANGLE_BIN]))
+    ik = int(math.floor((x[sim.X_Q + 1] - lp[L_KNEE_LO]) / lp[L_ANGLE_BIN]))
+    va = int(math.floor(x[sim.X_V] / lp[L_VEL_BIN] + 0.5)) + half
+    vk = int(math.floor(x[sim.X_V + 1] / lp[L_VEL_BIN] + 0.5)) + half
+    ia = min(na - 1, max(0, ia))
+    ik = min(nk - 1, max(0, ik))
+    va = min(nv - 1, max(0, va))
+    vk = min(nv - 1, max(0, vk))
+    return ((ia * nk + ik) * nv + va) * nv + vk
+
+
+@njit(cache=True)
+def greedy_action(q, s, rng, random_ties):
+    """argmax_a Q(s, a); ties broken at random (``random_ties``) or to the lowest action."""
+    best = q[s, 0]
+    choice = 0
+    ties = 1
+    for a in range(1, q.shape[1]):
+        value = q[s, a]
+        if value > best:
+            best = value
+            choice = a
+            ties = 1
+        elif value == best and random_ties:
+            ties += 1
+            if randint(rng, ties) == 0:
+                choice = a
+    return choice
+
+
+@njit(cache=True)
+def _trace_remove(i, keys, values, where, count):
+    """Drop trace entry i (swap with the last); returns the new count."""
+    where[keys[i]] = -1
+    last = count - 1
+    if i != last:
+        keys[i] = keys[last]
+        values[i] = values[last]
+        where[keys[i]] = i
+    return last
+
+
+@njit(cache=True)
+def _trace_clear(keys, where, count):
+    for i in range(count):
+        where[keys[i]] = -1
+    return 0
+
+
+@njit(cache=True)
+def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
+    """Mark (s, a) visited: replacing sets e = 1 and clears s's other actions; accumulating adds 1."""
+    key = s * n_actions + a
+    if replacing:
+        for b in range(n_actions):
+            if b != a:
+                other = where[s * n_actions + b]
+                if other >= 0:
+                    count = _trace_remove(other, keys, values, where, count)
+    i = where[key]
+    if i < 0:
+        if count == keys.shape[0]:  # full: drop the weakest entry
+            weakest = 0
+            for k in range(1, count):
+                if values[k] < values[weakest]:
+                    weakest = k
+            count = _trace_remove(weakest, keys, values, where, count)
+        i = count
+        keys[i] = key
+        values[i] = 0.0
+        where[key] = i
+        count += 1
+    if replacing:
+        values[i] = 1.0
+    else:
+        values[i] += 1.0
+    return count
+
+
+@njit(cache=True)
+def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, keys, values, where, x, work):
+    """Learn episodes ``first``..``last - 1`` in place (Q table, rng, records); returns the steps."""
+    n_actions = q.shape[1]
+    alpha = lp[L_ALPHA]
+    gamma = lp[L_GAMMA]
+    decay = lp[L_GAMMA] * lp[L_LAMBDA]
+    cutoff = lp[L_CUTOFF]
+    replacing = lp[L_REPLACING] > 0.5
+    flat = q.reshape(q.size)  # a view: trace keys are s * n_actions + a
+    total = 0
+    for episode in range(first, last):
+        epsilon = max(lp[L_EPS_MIN], lp[L_EPS0] * 0.5 ** (episode / lp[L_EPS_HALF]))
+        sim.sim_reset(p, s, mot, x, work)
+        count = 0
+        state = state_index(lp, x)
+        if uniform(rng) < epsilon:
+            action = randint(rng, n_actions)
+        else:
+            action = greedy_action(q, state, rng, True)
+        outcome = sim.RUNNING
+        while True:
+            outcome = sim.sim_step(p, s, mot, x, work, action)
+            count = _trace_visit(state, action, n_actions, replacing, keys, values, where, count)
+            if outcome != sim.RUNNING:
+                reward = sim.eq5_reward(s, outcome, sim.average_torque(x))
+                delta = reward - q[state, action]
+                for i in range(count):
+                    flat[keys[i]] += alpha * delta * values[i]
+                count = _trace_clear(keys, where, count)
+                rewards[episode] = reward
+                break
+            state2 = state_index(lp, x)
+            best = greedy_action(q, state2, rng, True)
+            if uniform(rng) < epsilon:
+                action2 = randint(rng, n_actions)
+            else:
+                action2 = best
+            q_best = q[state2, best]
+            greedy = q[state2, action2] == q_best  # the next action is greedy (or tied with it)
+            delta = gamma * q_best - q[state, action]
+            for i in range(count):
+                flat[keys[i]] += alpha * delta * values[i]
+            if greedy:  # traces decay
+                i = 0
+                while i < count:
+                    values[i] *= decay
+                    if values[i] < cutoff:
+                        count = _trace_remove(i, keys, values, where, count)
+                    else:
+                        i += 1
+            else:  # exploratory: Watkins cuts the traces
+                count = _trace_clear(keys, where, count)
+            state = state2
+            action = action2
+        steps[episode] = int(x[sim.X_STEPS])
+        outcomes[episode] = outcome
+        total += int(x[sim.X_STEPS])
+    return total
+
+
+@njit(cache=True)
+def greedy_rollout(p, s, mot, lp, q, rng, x, work, out):
+    """Run the greedy policy (ties to the lowest action) from Crouch; ``out`` rows (max_steps + 1,
+    15) get q, v, a, tau, zmp, com x, com z per sample. Returns (samples, outcome, reward)."""
+    sim.sim_reset(p, s, mot, x, work)
+    n = 0
+    _record(x, out, n)
+    outcome = sim.RUNNING
+    while outcome == sim.RUNNING:
+        state = state_index(lp, x)
+        action = greedy_action(q, state, rng, False)
+        outcome = sim.sim_step(p, s, mot, x, work, action)
+        n += 1
+        _record(x, out, n)
+    return n + 1, outcome, sim.eq5_reward(s, outcome, sim.average_torque(x))
+
+
+@njit(cache=True)
+def _record(x, out, n):
+    for j in range(3):
+        out[n, j] = x[sim.X_Q + j]
+        out[n, 3 + j] = x[sim.X_V + j]
+        out[n, 6 + j] = x[sim.X_A + j]
+        out[n, 9 + j] = x[sim.X_TAU + j]
+    out[n, 12] = x[sim.X_ZMP]
+    out[n, 13] = x[sim.X_COM]
+    out[n, 14] = x[sim.X_COM + 1]
+
+
+# ------------------------------------------------------------------ Python
+class Learner:
+    """All arrays of one learning run (so it can advance in chunks and report progress)."""
+
+    def __init__(self, model, config: dict, seed: int):
+        self.model, self.config, self.seed = model, config, int(seed)
+        self.p = kernel.kernel_params(model)
+        self.s = sim.sim_params(model, config)
+        self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config["sim"]["command_hold"])
+        self.lp = learning_params(model, config)
+        self.q = np.full((n_states(self.lp), sim.N_ACTIONS), float(config["learning"]["initial_q"]))
+        self.rng = np.array([(self.seed * 0x2545F4914F6CDD1D + 1) % 2**64], dtype=np.uint64)
+        cap = trace_capacity(config)
+        self.keys = np.zeros(cap, dtype=np.int64)
+        self.values = np.zeros(cap)
+        self.where = np.full(self.q.size, -1, dtype=np.int32)
+        self.x = np.zeros(sim.N_STATE)
+        self.work = kernel.scratch()
+
+    def run(self, first: int, last: int, rewards, steps, outcomes) -> int:
+        return int(run_episodes(self.p, self.s, self.mot, self.lp, self.q, self.rng, first, last, rewards,
+                                steps, outcomes, self.keys, self.values, self.where, self.x, self.work))
+
+    def rollout(self):
+        out = np.zeros((int(self.s[sim.MAX_STEPS]) + 1, 15))
+        n, outcome, reward = greedy_rollout(self.p, self.s, self.mot, self.lp, self.q, self.rng, self.x, self.work, out)
+        return out[:n], int(outcome), float(reward)
+
+
+def trace_capacity(config: dict) -> int:
+    """Most trace entries kept: steps until a trace decays below the cutoff, at least 64."""
+    ln = config["learning"]
+    decay = ln["discount"] * ln["trace_decay"]
+    if decay <= 0.0:
+        return 64
+    if decay >= 1.0:
+        return 4096
+    return int(min(4096, max(64, math.ceil(math.log(ln["trace_cutoff"]) / math.log(decay)) + 2)))
+
+
+def learn(model, config: dict, seed: int, episodes: int | None = None, progress=None) -> LearningResult:
+    """One learning run of Watkins Q(lambda) on the stand-up simulator.
+
+    ``config`` is a full configuration (``standup.config.load.load_config``); ``episodes`` overrides
+    ``config["learning"]["episodes"]``; ``progress(episodes_done, episodes_total)`` is called
+    between chunks of episodes. The same seed gives the same result, bit for bit.
+    """
+    total = int(config["learning"]["episodes"] if episodes is None else episodes)
+    if total < 1:
+        raise ValueError(f"episodes must be >= 1, not {total}")
+    learner = Learner(model, config, seed)
+    rewards = np.zeros(total)
+    steps = np.zeros(total, dtype=np.int64)
+    outcomes = np.zeros(total, dtype=np.int64)
+    chunk = max(1, total // 100)
+    learner.run(0, 0, rewards, steps, outcomes)  # compile or load from cache, outside the timing
+    learner.rollout()
+    start = time.perf_counter()
+    done = 0
+    steps_total = 0
+    while done < total:
+        upto = min(total, done + chunk)
+        steps_total += learner.run(done, upto, rewards, steps, outcomes)
+        done = upto
+        if progress is not None:
+            progress(done, total)
+    rows, outcome, reward = learner.rollout()
+    wall = time.perf_counter() - start
+    dt = float(learner.s[sim.DT])
+    t = np.round(np.arange(len(rows)) * dt, 12)
+    trace = {"t": t, "v": rows[:, 3:6], "a": rows[:, 6:9], "tau": rows[:, 9:12], "zmp_x": rows[:, 12],
+             "com": rows[:, 13:15]}
+    return LearningResult(
+        q_table=learner.q, episode_rewards=rewards, episode_steps=steps, episode_outcomes=outcomes,
+        greedy_reward=reward, greedy_outcome=OUTCOME_NAMES[outcome], greedy_route=Route(t, rows[:, 0:3]),
+        steps_total=steps_total, wall_s=wall, seed=int(seed), greedy_trace=trace, config=config)
+
+
+def warm_up(model, config: dict) -> None:
+    """Compile (or load from numba's cache) every kernel with a tiny run."""
+    learn(model, config, seed=0, episodes=1)
+
+
+__all__ = ["LearningResult", "learn", "warm_up", "learning_params", "state_index", "n_states", "velocity_range"]

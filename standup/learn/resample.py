@@ -1,0 +1,124 @@
+"""Resample a learned route to a fixed-length routine (the paper's 4 s at 10 ms), Crouch to Stand.
+
+Method: (1) fit the route into ``duration_s``: ``timing = "hold"`` (default) plays it at the speed
+it was learned at, which is what the simulator verified (ZMP, torque-speed envelope), and holds its
+last sample for the rest (a longer route is compressed to fit); ``"stretch"`` scales its time to the
+whole duration (the motion then runs slower than learned); (2) interpolate every joint through
+the control-rate samples with a monotone piecewise cubic (PCHIP, Fritsch-Carlson slopes) with zero
+slope at both ends (the route starts at rest and ends "not moving"): between two samples it never
+goes beyond them, so the routine does not overshoot what was learned, as the earlier clamped cubic
+spline did (a learned knee whose lowest sample was -0.01 rad became -0.102 rad, past NAO's limit);
+(3) smooth with a Gaussian of ``smoothing_s`` (the learner's velocity steps would otherwise
+become acceleration bursts; a non-negative kernel keeps the routine monotone and in range);
+(4) blend to the goal over the last ``fade_s`` only: q(t) = (1 - w) q_route(t) + w goal with the
+minimum-jerk weight w rising from 0 to 1 over the final ``fade_s``, so the end lands exactly on
+Stand with zero velocity, the rest of the routine is what was learned, and every sample stays
+between the route and Stand (a convex blend of two in-range values is in range). The start is
+the route's own (Crouch, where every learning episode starts); the offset there (from the
+smoothing, or a route starting elsewhere) is faded out over the first ``fade_s``.
+
+Samples are first clipped into the check's position range (``standup.model.bounds.position_bounds``):
+the learner allows a joint ``[reward] limit_tolerance_rad`` past its URDF limit, the robot not.
+Nothing is clipped to the motors' torque-speed envelope: a routine beyond it fails the
+``torque_speed`` check of ``standup check``, and ``standup reproduce`` never picks such a routine.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
+
+from standup.io.exceptions import InputError
+from standup.model.minimum_jerk import minimum_jerk
+from standup.model.route import Route
+
+
+def monotone_interpolant(t: np.ndarray, q: np.ndarray) -> CubicHermiteSpline:
+    """PCHIP through ``(t, q)`` (per column) with zero slope at the first and last sample."""
+    slopes = PchipInterpolator(t, q, axis=0).derivative()(t)
+    slopes[0] = 0.0
+    slopes[-1] = 0.0
+    return CubicHermiteSpline(t, q, slopes, axis=0)
+
+
+def fade_weight(t: np.ndarray, begin_s: float, fade_s: float) -> np.ndarray:
+    """Minimum-jerk weight: 0 before ``begin_s``, 1 after ``begin_s + fade_s`` (s)."""
+    return minimum_jerk(np.clip((t - begin_s) / fade_s, 0.0, 1.0))
+
+
+def gaussian_kernel(sigma_s: float, dt_s: float) -> np.ndarray:
+    """Normalised Gaussian weights (sum 1, all >= 0) of standard deviation ``sigma_s`` at step
+    ``dt_s``, truncated at 4 sigma; a single 1 when ``sigma_s`` is 0."""
+    radius = int(np.ceil(4.0 * sigma_s / dt_s))
+    if radius == 0:
+        return np.ones(1)
+    k = np.exp(-0.5 * (np.arange(-radius, radius + 1) * dt_s / sigma_s) ** 2)
+    return k / k.sum()
+
+
+#: How a learned route fills the routine's duration: "stretch" its time to the whole duration;
+#: "hold" play it at its learned speed and hold its end (a longer route is compressed to fit).
+TIMINGS = ("stretch", "hold")
+
+
+def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s: float, dt_s: float,
+                   fade_s: float, smoothing_s: float = 0.0,
+                   bounds: tuple[np.ndarray, np.ndarray] | None = None, timing: str = "stretch") -> Route:
+    """``route`` stretched to ``duration_s`` and sampled every ``dt_s`` (s), beginning exactly at
+    ``start`` and ending exactly at ``goal`` (rad, (3,) each): PCHIP through the (stretched) samples,
+    smoothed with a Gaussian of standard deviation ``smoothing_s`` (s; the route held at its first and
+    last sample outside it), its offset from ``start`` at t = 0 faded out over the first ``fade_s``,
+    blended onto ``goal`` over the last ``fade_s`` (s). With ``bounds`` (lower, upper rad) the route's
+    samples are clipped into them first. ``timing`` (``TIMINGS``): "stretch" the route over the whole
+    duration, or "hold" it at its own speed and hold its last sample (compressed if longer). Smoothing
+    and the end blend are convex combinations of
+    in-range values, so the routine stays in range (the result is clipped once more for the start
+    offset's sub-milliradian share)."""
+    if len(route) < 2:
+        raise InputError("route", "needs at least 2 samples to resample")
+    if not duration_s > 0 or not dt_s > 0:
+        raise InputError("resample", f"duration {duration_s} s and step {dt_s} s must be positive")
+    if not 0 < fade_s <= duration_s / 2:
+        raise InputError("resample", f"fade {fade_s} s must lie in (0, half the duration {duration_s / 2} s]")
+    if timing not in TIMINGS:
+        raise InputError("resample", f"timing must be one of {', '.join(TIMINGS)}, not {timing!r}")
+    if not 0 <= smoothing_s <= duration_s / 8:
+        raise InputError("resample", f"smoothing {smoothing_s} s must lie in [0, {duration_s / 8} s]")
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    samples = np.array(route.q, float)
+    if bounds is not None:
+        samples = np.clip(samples, bounds[0], bounds[1])
+    scale = duration_s / route.duration_s
+    if timing == "hold":
+        scale = min(1.0, scale)
+    t_src = (route.t - route.t[0]) * scale
+    n = int(round(duration_s / dt_s))
+    t = np.round(np.arange(n + 1) * dt_s, 12)
+    t[-1] = duration_s
+    kernel = gaussian_kernel(smoothing_s, dt_s)
+    pad = len(kernel) // 2
+    interpolant = monotone_interpolant(t_src, samples)
+    q = interpolant(np.clip(np.concatenate([t[0] - dt_s * np.arange(pad, 0, -1), t,
+                                            t[-1] + dt_s * np.arange(1, pad + 1)]), 0.0, t_src[-1]))
+    q = np.column_stack([np.convolve(q[:, j], kernel, mode="valid") for j in range(q.shape[1])])
+    w_start = fade_weight(t, 0.0, fade_s)[:, None]
+    w_end = fade_weight(t, duration_s - fade_s, fade_s)[:, None]
+    q = q + (1.0 - w_start) * (start - q[0])  # the smoothing's offset at t = 0 (sub-mrad from a start at rest)
+    q = (1.0 - w_end) * q + w_end * goal
+    if bounds is not None:
+        q = np.clip(q, bounds[0], bounds[1])
+    q[0] = start
+    q[-1] = goal
+    return Route(t, q)
+
+
+def route_4s(route: Route, model, config: dict) -> Route:
+    """The greedy route as the routine sent to the robot: ``[resample]`` duration, step, timing,
+    smoothing and fade (4 s at 10 ms, played at the learned speed and held, by default), from the
+    model's Crouch to its Stand, inside the check's position range."""
+    from standup.model.bounds import position_bounds
+
+    section = config["resample"]
+    return resample_route(route, model.posture("crouch"), model.posture("stand"), section["duration_s"],
+                          section["dt_s"], section["fade_s"], section["smoothing_s"],
+                          bounds=position_bounds(model, config), timing=section["timing"])

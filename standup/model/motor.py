@@ -1,0 +1,94 @@
+"""The identified second-order joint motor model, discretized exactly (zero-order hold)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from standup.io.exceptions import InputError
+
+JOINTS = ("ankle", "knee", "hip")
+MIN_STEP_S, MAX_STEP_S = 1e-3, 50e-3
+
+
+@dataclass(frozen=True)
+class JointMotor:
+    """G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1) from commanded to actual joint angle.
+
+    ``omega_s`` (w) acts as a time constant in seconds, ``zeta`` is the damping ratio.
+    """
+
+    omega_s: float
+    zeta: float
+
+    def state_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """Continuous state space for x = (angle, velocity): x' = A x + B u."""
+        w, z = self.omega_s, self.zeta
+        a = np.array([[0.0, 1.0], [-1.0 / w**2, -2.0 * z / w]])
+        b = np.array([0.0, 1.0 / w**2])
+        return a, b
+
+    def poles(self) -> np.ndarray:
+        """Poles of G(s) in rad/s."""
+        return np.roots([self.omega_s**2, 2 * self.omega_s * self.zeta, 1.0])
+
+    def discretize(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """Exact zero-order-hold discretization: x[k+1] = Ad x[k] + Bd u[k], via the matrix exponential."""
+        if not (MIN_STEP_S - 1e-15 <= dt_s <= MAX_STEP_S + 1e-15):
+            raise InputError("motor", f"step {dt_s} s outside {MIN_STEP_S}..{MAX_STEP_S} s")
+        a, b = self.state_matrices()
+        m = np.zeros((3, 3))
+        m[:2, :2], m[:2, 2] = a, b
+        e = expm(m * dt_s)
+        return e[:2, :2], e[:2, 2]
+
+
+class MotorModel:
+    """The three joint motors (ankle, knee, hip) at one control step.
+
+    ``respond`` maps a commanded angle sequence to the joints' angle, velocity and acceleration.
+    """
+
+    def __init__(self, motors: dict[str, JointMotor], dt_s: float):
+        self.motors = motors
+        self.dt_s = float(dt_s)
+        mats = [motors[j].discretize(self.dt_s) for j in JOINTS]
+        self.ad = np.array([m[0] for m in mats])  # (3, 2, 2)
+        self.bd = np.array([m[1] for m in mats])  # (3, 2)
+        self.a_cont = np.array([motors[j].state_matrices()[0] for j in JOINTS])
+        self.b_cont = np.array([motors[j].state_matrices()[1] for j in JOINTS])
+
+    @classmethod
+    def from_config(cls, config: dict, dt_s: float) -> "MotorModel":
+        """Build from the ``[motor.<joint>]`` sections of a configuration."""
+        section = config["motor"]
+        return cls({j: JointMotor(section[j]["omega_s"], section[j]["zeta"]) for j in JOINTS}, dt_s)
+
+    def step(self, angle, velocity, command):
+        """One step for all joints: returns (angle, velocity, acceleration) after ``dt_s`` with
+        ``command`` (rad) held. Acceleration is the model's at the new sample, same command."""
+        x = np.stack([np.asarray(angle, float), np.asarray(velocity, float)], axis=-1)  # (3, 2)
+        u = np.asarray(command, float)
+        x_new = np.einsum("jik,jk->ji", self.ad, x) + self.bd * u[:, None]
+        acc = np.einsum("jk,jk->j", self.a_cont[:, 1, :], x_new) + self.b_cont[:, 1] * u
+        return x_new[:, 0], x_new[:, 1], acc
+
+    def respond(self, commands, angle0=None, velocity0=None):
+        """Response to a (N, 3) command sequence (command k held over step k).
+
+        Returns (angles, velocities, accelerations), each (N + 1, 3): sample 0 is the initial state
+        (at rest at ``angle0``, default the first command), sample k + 1 follows command k.
+        """
+        commands = np.atleast_2d(np.asarray(commands, float))
+        n = len(commands)
+        q = np.empty((n + 1, 3))
+        v = np.empty((n + 1, 3))
+        acc = np.empty((n + 1, 3))
+        q[0] = commands[0] if angle0 is None else angle0
+        v[0] = 0.0 if velocity0 is None else velocity0
+        acc[0] = self.a_cont[:, 1, 0] * q[0] + self.a_cont[:, 1, 1] * v[0] + self.b_cont[:, 1] * commands[0]
+        for k in range(n):
+            q[k + 1], v[k + 1], acc[k + 1] = self.step(q[k], v[k], commands[k])
+        return q, v, acc

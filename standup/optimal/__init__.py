@@ -1,0 +1,1 @@
+"""The energy-optimal reference motion (direct transcription, IPOPT) and its evaluation column."""

@@ -1,0 +1,54 @@
+"""The optimum as a third column of an evaluation: solved once per model and configuration, or read from a route."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from standup.evaluate.energy import motion_from_route
+from standup.model.route import Route, read_route_csv
+from standup.optimal.solve import optimal_route
+
+_SOLVED: dict[str, Route] = {}
+
+
+def _cache_key(model, config: dict, duration_s: float) -> str:
+    parts = {"urdf": str(model.urdf_path), "duration_s": duration_s, "optimal": config["optimal"],
+             "checks": config["checks"], "electrical": config["electrical"],  # the motors' torque-speed line
+             "torso": config.get("sim", {}).get("torso_pitch")}
+    return json.dumps(parts, sort_keys=True, default=str)
+
+
+def solve_optimal_route(model, config: dict, duration_s: float, progress: bool = False) -> Route:
+    """The optimal route of ``duration_s`` (solved once per model and configuration in this process)."""
+    key = _cache_key(model, config, duration_s)
+    if key not in _SOLVED:
+        result = optimal_route(model, config, duration_s=duration_s, progress=progress)
+        if not result.success:
+            from standup.io.exceptions import CheckFailed
+
+            raise CheckFailed(f"the optimal route did not converge ({result.status})")
+        _SOLVED[key] = result.route
+    return _SOLVED[key]
+
+
+def optimal_motion(spec: str | Path, model, config: dict, progress: bool = False, notes: list | None = None):
+    """The optimum as a Motion for ``write_comparison``: ``spec`` "auto" solves it for the compared
+    routines' duration (``[evaluation] routine_duration_s``), a path reads a route CSV written by
+    ``standup optimal``; "none" gives None. With "auto", a solver that does not converge gives None
+    and a line in ``notes`` (the comparison then has two columns), and so does a configuration the
+    optimum cannot take (e.g. ``[sim] torso_pitch = "upright"``): a long reproduce run is not lost to it."""
+    from standup.io.exceptions import CheckFailed, InputError
+
+    if str(spec) == "none":
+        return None
+    if str(spec) == "auto":
+        try:
+            route = solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"], progress)
+        except (CheckFailed, InputError) as exc:
+            if notes is not None:
+                notes.append(f"no optimal column: {exc}")
+            return None
+    else:
+        route = read_route_csv(spec)
+    return motion_from_route(route, config, "optimal")

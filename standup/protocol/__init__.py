@@ -1,0 +1,1 @@
+"""The paper's protocol: grid, resumable sweep, backends, calibration, best of N, reproduce, compare."""

@@ -1,0 +1,277 @@
+"""The main job: the paper's whole protocol (calibrate, best of N, the 4 s routine, evaluation against
+the stock routine) and a report that puts our numbers beside the paper's."""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from standup.config.load import config_to_toml
+from standup.evaluate.comparison import stock_motion, write_comparison
+from standup.evaluate.energy import motion_from_route
+from standup.evaluate.paper import paper_results
+from standup.io.files import atomic_write_json, atomic_write_text
+from standup.model.route import write_route_csv
+
+JOINTS = ("ankle", "knee", "hip")
+GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
+#: Sections that only shape the evaluation, not a learning run: left out of what the protocol
+#: fingerprints, so changing them reuses the finished runs. ([electrical] is not among them: the
+#: learner's simulator ends an episode beyond the motors' torque-speed envelope, built from it.)
+EVALUATION_SECTIONS = ("evaluation", "sensor_log", "reproduce", "compare", "ppo")
+
+
+def quick_config(config: dict) -> dict:
+    """``config`` with ``[reproduce.quick]`` applied: fewer episodes, runs and grid values."""
+    q = config["reproduce"]["quick"]
+    out = copy.deepcopy(config)
+    out["learning"]["episodes"] = q["episodes"]
+    out["calibration"]["runs"] = q["runs"]
+    out["calibration"]["best_runs"] = q["best_runs"]
+    out["calibration"]["grid"] = {k: list(q[k]) for k in GRID_KEYS}
+    return out
+
+
+@dataclass
+class ReproduceResult:
+    """What the main job produced (paths and the headline numbers)."""
+
+    out_dir: Path
+    best_params: dict
+    winner_reward: float
+    winner_outcome: str
+    metrics: dict
+    wall_s: float
+    notes: list[str] = field(default_factory=list)
+
+
+def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False, workers: int | None = None,
+                  backend: str = "local", progress: bool = True) -> ReproduceResult:
+    """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
+    stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
+    (``quick`` applies ``[reproduce.quick]``). Everything goes under ``out_dir``."""
+    from standup.protocol.calibration import (
+        config_fingerprint,
+        run_best,
+        run_calibration,
+    )
+    from standup.protocol.grid import grid_from_mapping
+
+    start = time.perf_counter()
+    cpu_start = time.process_time()
+    out = Path(out_dir)
+    cfg = quick_config(config) if quick else config
+    atomic_write_text(out / "config.toml", config_to_toml(cfg))
+    learn_cfg = {k: v for k, v in cfg.items() if k not in EVALUATION_SECTIONS}
+    grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
+    cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
+                          progress=progress)
+    best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
+                    progress=progress, calibrated_with=config_fingerprint(learn_cfg))
+    notes = list(best.warnings)
+    from standup.protocol.calibration import config_with_params
+    from standup.protocol.run_spread import best_spread
+
+    stock = stock_motion(model, cfg)
+    from standup.evaluate.energy import evaluate_motion
+
+    spread_rows, spread = best_spread(best, model, cfg, config_with_params(learn_cfg, best.params),
+                                      evaluate_motion(model, stock, cfg).metrics)
+    atomic_write_json(out / "best_spread.json", {"summary": spread, "runs": spread_rows})
+    winner, result, routine, paper_pick = select_winner(model, cfg, learn_cfg, best, notes)
+    if result.greedy_outcome != "stood":
+        notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
+                     "compares a failed motion with the stock routine")
+    learned = result.greedy_route
+    if abs(routine.duration_s - cfg["evaluation"]["routine_duration_s"]) > 1e-9:
+        notes.append(f"the resampled routine lasts {routine.duration_s} s but the stock routine "
+                     f"{cfg['evaluation']['routine_duration_s']} s ([resample] vs [evaluation])")
+    write_route_csv(out / "route_learned.csv", learned)
+    write_route_csv(out / "route_4s.csv", routine)
+    motion = motion_from_route(routine, cfg, "Q-learning")
+    from standup.optimal.column import optimal_motion
+
+    ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock,
+                                           header="# Evaluation: the learned 4 s routine against the stock routine",
+                                           optimal=optimal_motion("auto", model, cfg, progress=progress, notes=notes))
+    notes += balance_notes(ev_a.metrics, learned.duration_s, routine.duration_s)
+    wall = time.perf_counter() - start
+    worker_cpu = sum(r.get("cpu_s", 0.0) for r in (*cal.records, *best.records))
+    cpu = {"driver_s": time.process_time() - cpu_start, "workers_s": worker_cpu,
+           "total_s": time.process_time() - cpu_start + worker_cpu,
+           "definition": "CPU time of this process plus the learning runs' own CPU time (as the workers measured "
+                         "it; runs reused from an earlier call count with their recorded time)"}
+    summary = {
+        "quick": quick, "best_params": best.params, "calibration_score": cal.best_score,
+        "calibration_sets": len(grid), "runs_per_set": cal.runs_per_set, "best_runs": len(best.records),
+        "winner_run": winner["run"], "winner_seed": winner["seed"], "winner_reward": winner["reward"],
+        "paper_pick_run": paper_pick["run"], "paper_pick_reward": paper_pick["reward"],
+        "selection": "highest reward passing standup check" if cfg["reproduce"]["require_check"] else "highest reward",
+        "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
+        "wall_s": wall, "cpu_s": cpu, "runs": len(cal.records) + len(best.records),
+        "runs_ran": cal.ran + best.ran, "runs_reused": cal.reused + best.reused, "workers": cal.workers,
+        "notes": notes,
+    }
+    from standup.contact.column import (  # issue 16; runs without mujoco (a note)
+        mujoco_column,
+        mujoco_markdown,
+    )
+
+    column = mujoco_column(model, cfg, routine, out / "simulate", notes)
+    metrics = {**metrics, "protocol": summary, "best_spread": spread, "paper": paper_results(), "mujoco": column}
+    atomic_write_json(out / "metrics.json", metrics)
+    atomic_write_text(out / "report.md", reproduce_markdown(metrics, summary) + "\n" + mujoco_markdown(column))
+    return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
+
+
+def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
+    """The run whose route becomes the routine: (record, LearningResult, 4 s routine, the paper's pick).
+
+    The paper keeps the highest reward. With ``[reproduce] require_check`` we keep the highest-reward
+    run whose 4 s routine passes ``standup check`` (runs are re-learned from their seeds, which is
+    bit-for-bit reproducible); if none passes, the paper's pick, with a note.
+    """
+    from standup.evaluate.checks import check_route
+    from standup.learn.qlambda import learn
+    from standup.learn.resample import route_4s
+    from standup.protocol.calibration import config_with_params
+
+    params_cfg = config_with_params(learn_cfg, best.params)
+    ranked = sorted(best.records, key=lambda r: (-r["reward"], r["run"]))
+    paper_pick = next(r for r in best.records if r["run"] == best.winner_run)
+    first = None
+    for record in ranked:
+        result = learn(model, params_cfg, record["seed"])
+        if abs(result.greedy_reward - record["reward"]) > 1e-9:
+            notes.append(f"re-running run {record['run']} gave reward {result.greedy_reward} instead of {record['reward']}")
+        routine = route_4s(result.greedy_route, model, cfg)
+        first = first or (record, result, routine)
+        if not cfg["reproduce"]["require_check"]:
+            break
+        report = check_route(routine, model, cfg)
+        if report.passed:
+            if record is not paper_pick:
+                failed = ", ".join(r.name for r in check_route(first[2], model, cfg).failed)
+                notes.append(f"the highest-reward run {paper_pick['run']} (reward {paper_pick['reward']:.3f}) fails "
+                             f"standup check on its 4 s routine ({failed}); kept run {record['run']} "
+                             f"(reward {record['reward']:.3f}), the best that passes")
+            return record, result, routine, paper_pick
+        if result.greedy_outcome != "stood":
+            break
+    if cfg["reproduce"]["require_check"]:
+        notes.append("no run of the best set that stood up has a 4 s routine passing standup check; "
+                     "kept the highest reward (the paper's rule): do not send it to a robot")
+    return (*first, paper_pick)
+
+
+def _quartile_text(q: dict | None) -> str:
+    return "n/a" if q is None else f"{q['median']:.1f} % (IQR {q['q1']:.1f} .. {q['q3']:.1f} %, n = {q['n']})"
+
+
+def spread_markdown(spread: dict | None) -> list[str]:
+    """The best-of-N spread section: how many runs stood and passed, and the quartiles of their savings."""
+    if not spread:
+        return []
+    lines = ["## Spread over the best-of-N runs", "",
+             f"- stood: {spread['stood']} of {spread['runs']} ({_share(spread['stood_fraction'])})",
+             f"- 4 s routine passes standup check (torque-speed envelope included): {spread['passed']} of "
+             f"{spread['runs']} ({_share(spread['passed_fraction'])}; {_share(spread['passed_fraction_of_stood'])} "
+             "of those that stood)", "",
+             "| saving against the stock routine | runs that stood | runs that pass |", "|---|---|---|"]
+    for key, name in (("electrical_power_w", "electrical power"), ("lost_energy", "lost energy")):
+        lines.append(f"| {name}, median (IQR) | {_quartile_text(spread['saving_pct_stood'][key])} | "
+                     f"{_quartile_text(spread['saving_pct_passed'][key])} |")
+    return lines + ["", "(every run's greedy route retimed to the 4 s routine as the winner's is; `best_spread.json` "
+                         "lists each run)", ""]
+
+
+def balance_notes(routine_metrics: dict, learned_s: float, routine_s: float) -> list[str]:
+    """A warning when the evaluated routine's ZMP leaves the sole (the robot would tip)."""
+    margin = routine_metrics["zmp"]["min_margin_m"]
+    if margin >= 0:
+        return []
+    return [f"the {routine_s:g} s routine's ZMP leaves the sole by {-margin * 1000:.1f} mm (the learned route lasted "
+            f"{learned_s:.2f} s and was retimed to {routine_s:g} s): in this model it would tip; check it before "
+            "sending it to a robot"]
+
+
+def _pct(x) -> str:
+    return "n/a" if x is None else f"{x:+.1f} %"
+
+
+def _share(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f} %"
+
+
+def reproduce_markdown(metrics: dict, summary: dict) -> str:
+    """The main job's report: our savings beside the paper's, then the protocol and the full tables."""
+    paper = paper_results()
+    s, a, b = metrics["saving_pct"], metrics["routine"], metrics["baseline"]
+    lines = ["# Reproduction of Elibol et al., Tables 1 and 2", ""]
+    if summary["quick"]:
+        lines += ["**Quick run** (`--quick`, a tiny grid and few episodes): these numbers only show that every "
+                  "stage works; they are not a reproduction.", ""]
+    lines += ["Saving = (stock - learned) / stock, positive when the learned routine needs less. The paper's Table 2 "
+              "gives *changes* in lost energy, the negative of a saving. Our currents come from the DC motor model "
+              "(the paper's were measured on the robot); the stock routine is a reconstruction (minimum-jerk "
+              "Crouch -> Stand in 4 s).", "",
+              "| quantity | paper | ours |", "|---|---|---|"]
+    t1 = paper["table1"]["electrical_power_w"]["saving_pct"]
+    for j in ("total", *JOINTS):
+        ours = s["total"] if j == "total" else s["joints"][j]
+        lines.append(f"| electrical power saving, {j} (Table 1) | {_pct(t1[j])} | {_pct(ours['electrical_power_w'])} |")
+    t2 = paper["table2"]["lost_energy"]["change_pct"]
+    for j in JOINTS:
+        ours = s["joints"][j]["lost_energy"]
+        lines.append(f"| lost energy change, {j} (Table 2) | {_pct(t2[j])} | {_pct(None if ours is None else -ours)} |")
+    ours_total = s["total"]["lost_energy"]
+    lines.append(f"| lost energy change, total | n/a | {_pct(None if ours_total is None else -ours_total)} |")
+    if "optimal" in metrics:
+        o, f = metrics["optimal"]["total"], metrics["saving_fraction"]["total"]
+        lines += [f"| lost energy, total: stock / learned / optimal | n/a | {b['total']['lost_energy']:.4g} / "
+                  f"{a['total']['lost_energy']:.4g} / {o['lost_energy']:.4g} |",
+                  f"| electrical power (W), total: stock / learned / optimal | n/a | "
+                  f"{b['total']['electrical_power_w']:.4g} / {a['total']['electrical_power_w']:.4g} / "
+                  f"{o['electrical_power_w']:.4g} |",
+                  f"| share of the possible saving achieved, lost energy | n/a | {_share(f['lost_energy'])} |",
+                  f"| share of the possible saving achieved, electrical power | n/a | {_share(f['electrical_power_w'])} |"]
+    from standup.evaluate.report import yardstick_rows
+
+    lines += yardstick_rows(metrics, paper)
+    com = paper["com"]
+    lines += [f"| CoM x mean, learned (mm) | {com['ql']['x_mean_mm']} | {a['com']['x_mean_m'] * 1000:.1f} |",
+              f"| CoM x mean, stock (mm) | {com['stock']['x_mean_mm']} | {b['com']['x_mean_m'] * 1000:.1f} |",
+              f"| CoM x std, learned (mm) | {com['ql']['x_std_mm']} | {a['com']['x_std_m'] * 1000:.1f} |",
+              f"| CoM x std, stock (mm) | {com['stock']['x_std_mm']} | {b['com']['x_std_m'] * 1000:.1f} |",
+              f"| ZMP least margin to the sole, learned / stock (mm) | n/a | {a['zmp']['min_margin_m'] * 1000:.1f} / "
+              f"{b['zmp']['min_margin_m'] * 1000:.1f} |", ""]
+    lines += ["## Side by side, per joint", "", "| joint | quantity | paper QL | paper stock | ours learned | ours stock |",
+              "|---|---|---|---|---|---|"]
+    rows = [("electrical power (W)", "table1", "electrical_power_w"), ("mean abs mech. power (W)", "table2", "mean_abs_power_w"),
+            ("mech. power std (W)", "table2", "power_std_w"), ("lost energy", "table2", "lost_energy")]
+    for j in JOINTS:
+        for name, table, key in rows:
+            p = paper[table][key]
+            lines.append(f"| {j} | {name} | {p['ql'][j]:.4g} | {p['stock'][j]:.4g} | {a['joints'][j][key]:.4g} | "
+                         f"{b['joints'][j][key]:.4g} |")
+    lines += ["", "## Protocol", "",
+              f"- calibration: {summary['calibration_sets']} parameter sets x {summary['runs_per_set']} runs; best set "
+              + ", ".join(f"{k} = {v:g}" for k, v in summary["best_params"].items())
+              + f" (mean reward {summary['calibration_score']:.4f})",
+              f"- best of {summary['best_runs']}: run {summary['winner_run']} (seed {summary['winner_seed']}), reward "
+              f"{summary['winner_reward']:.4f}, outcome '{summary['winner_outcome']}', learned route "
+              f"{summary['learned_duration_s']:.2f} s, resampled to the 4 s routine",
+              f"- {summary['runs']} learning runs ({summary['runs_ran']} run now, {summary['runs_reused']} reused) on "
+              f"{summary['workers']} worker(s); wall time {summary['wall_s']:.0f} s, CPU time "
+              f"{summary['cpu_s']['total_s']:.0f} s", ""]
+    lines += spread_markdown(metrics.get("best_spread"))
+    if summary["notes"]:
+        lines += ["## Notes", ""] + [f"- {n}" for n in summary["notes"]] + [""]
+    lines += ["## Files", "", "- `calibration/`, `best/`: the protocol's runs (standup calibrate / best outputs)",
+              "- `route_learned.csv`: the winner's greedy route; `route_4s.csv`: the 4 s routine that is evaluated",
+              "- `best_spread.json`: every best-of-N run's outcome, check verdict and savings (the spread above)",
+              "- `evaluation/`: metrics.json, report.md (full Tables 1 and 2), Figs. 4-9 and the ZMP margin "
+              "(learned, stock and optimal routines)", ""]
+    return "\n".join(lines)

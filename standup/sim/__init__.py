@@ -1,0 +1,1 @@
+"""The stand-up simulator: one compiled control step, and the Gymnasium environment around it."""

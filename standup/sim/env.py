@@ -1,0 +1,172 @@
+"""Gymnasium environment ``standup/NaoStandUp-v0``: the stand-up simulator with continuous observations.
+
+The environment holds a ``standup.sim.step.StandUpSim`` and nothing else: every ``step`` runs the same
+compiled simulator step as the Q(lambda) learner. Observation (float32, 8 values): ankle, knee,
+hip angles (rad), their velocities (rad/s) and the commanded ankle and knee velocities (rad/s).
+Actions: ``Discrete(9)``, action = 3 * ankle_change + knee_change with change 0: -d, 1: 0, 2: +d.
+Reward: Eq. 5 at the end of the episode (0 before); ``info["reward_terms"]`` holds its terms, which
+sum to the reward at every step. Rendering: "rgb_array" (a matplotlib drawing of the sagittal robot)
+and "human" (the meshcat viewer of the viz package, started at the first frame).
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from standup.config.load import default_config, load_config, overlay
+from standup.model.sagittal import SagittalModel, bundled_urdf
+from standup.sim.registration import ENV_ID, default_max_episode_steps
+from standup.sim.registration import register as _register
+from standup.sim.step import N_ACTIONS, StandUpSim
+
+#: Names ``robot=`` accepts besides a URDF path.
+BUNDLED_ROBOTS = {"nao": bundled_urdf}
+REWARD_TERMS = ("fail", "stand", "torque", "timeout")
+
+
+def resolve_robot(robot) -> Path:
+    """The URDF of ``robot``: None or a bundled name ("nao") gives the bundled model, else a path."""
+    if robot is None:
+        return bundled_urdf()
+    if isinstance(robot, str) and robot.lower() in BUNDLED_ROBOTS:
+        return BUNDLED_ROBOTS[robot.lower()]()
+    return Path(robot)
+
+
+def resolve_config(config=None, sections: dict | None = None) -> dict:
+    """A full configuration from ``config`` (None: the defaults; a dict: overlaid on the defaults,
+    so a partial one such as ``{"sim": {"episode_timeout_s": 4.0}}`` will do; a str or Path: a TOML
+    file as ``--config`` takes) and then ``sections`` (section name -> options, e.g. ``reward={...}``).
+    Keys and types are checked as for a configuration file (InputError)."""
+    if config is None:
+        cfg = default_config()
+    elif isinstance(config, (str, Path)):
+        cfg = load_config(config)
+    else:
+        cfg = overlay(default_config(), dict(config), source="config")
+    if sections:
+        unknown = sorted(set(sections) - set(cfg))
+        if unknown:
+            raise TypeError(f"NaoStandUpEnv got unexpected keyword argument(s) {', '.join(unknown)} "
+                            f"(configuration sections are: {', '.join(sorted(cfg))})")
+        cfg = overlay(cfg, sections, source="keyword options")
+    return cfg
+
+
+class NaoStandUpEnv(gym.Env):
+    """Crouch to Stand on the sagittal model; terminated on stood/fell/limit, truncated at time-out.
+
+    ``NaoStandUpEnv(robot=None, config=None, render_mode=None, **sections)``, also through
+    ``gymnasium.make("standup/NaoStandUp-v0", ...)``: ``robot`` a URDF path or "nao" (the bundled
+    model); ``config`` a dict overlaid on the defaults or a TOML path; every other keyword names a
+    configuration section, e.g. ``sim={"episode_timeout_s": 4.0}``. ``model`` passes a ready
+    SagittalModel instead of ``robot`` (``urdf_path`` is the older name of ``robot``).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"],
+                "render_fps": 1.0 / default_config()["sim"]["control_dt_s"]}
+
+    def __init__(self, robot=None, config=None, render_mode: str | None = None, *, urdf_path=None,
+                 model: SagittalModel | None = None, **sections):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, not {render_mode!r}")
+        self.config = resolve_config(config, sections)
+        if model is None:
+            model = SagittalModel(resolve_robot(robot if robot is not None else urdf_path))
+        self.model = model
+        self.sim = StandUpSim(self.model, self.config)
+        self.render_mode = render_mode
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self.sim.dt_s}
+        if self.sim.max_steps > default_max_episode_steps():
+            warnings.warn(f"this configuration times out after {self.sim.max_steps} steps, later than the registered "
+                          f"max_episode_steps ({default_max_episode_steps()}): pass max_episode_steps="
+                          f"{self.sim.max_steps} to gymnasium.make", stacklevel=2)
+        lim = self.model.limits
+        tol = self.config["reward"]["limit_tolerance_rad"]
+        vcmd = self.sim.command_velocity_limit
+        vmax = np.full(3, max(float(np.max(lim.velocity)), 10.0 * float(np.max(vcmd))))
+        low = np.concatenate([lim.lower - tol - 1.0, -vmax, -vcmd]).astype(np.float32)
+        high = np.concatenate([lim.upper + tol + 1.0, vmax, vcmd]).astype(np.float32)
+        self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        self._last = None
+        self._frame = None   # the rgb_array drawing (standup.sim.render.FrameRenderer)
+        self._viewer = None  # the human-mode meshcat viewer (standup.sim.render.MeshcatViewer)
+
+    def _observation(self, result) -> np.ndarray:
+        obs = np.concatenate([result.q, result.v, result.command_v]).astype(np.float32)
+        return np.clip(obs, self.observation_space.low, self.observation_space.high)
+
+    def reward_terms(self, result) -> dict:
+        """Eq. 5's terms for a step's result (all 0 while running); they sum to its reward."""
+        r = self.config["reward"]
+        stood = result.outcome == "stood"
+        return {"fail": r["fail"] if result.outcome in ("fell", "limit") else 0.0,
+                "stand": r["stand"] if stood else 0.0,
+                "torque": -r["torque_weight"] * result.average_torque if stood else 0.0,
+                "timeout": r["timeout"] if result.outcome == "timeout" else 0.0}
+
+    def _info(self, result) -> dict:
+        terms = self.reward_terms(result)
+        return {
+            "outcome": result.outcome, "average_torque_nm": result.average_torque, "reward_terms": terms,
+            **{f"reward_{k}": v for k, v in terms.items()},
+            "torque_nm": result.tau, "zmp_x_m": result.zmp_x, "com_m": result.com,
+            "acceleration_rad_s2": result.a, "steps": self.sim.steps, "time_s": self.sim.steps * self.sim.dt_s,
+        }
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start at rest at Crouch. The dynamics are deterministic; ``seed`` seeds ``np_random``."""
+        super().reset(seed=seed)
+        self._last = self.sim.reset()
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(self._last), self._info(self._last)
+
+    def step(self, action):
+        result = self._last = self.sim.step(int(action))
+        terminated = result.done and result.outcome != "timeout"
+        truncated = result.outcome == "timeout"
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(result), float(result.reward), terminated, truncated, self._info(result)
+
+    def render(self):
+        """"rgb_array": the current posture as an (H, W, 3) uint8 image ([env] render size and
+        colours); "human": the posture shown in the meshcat viewer (returns None); no mode: None."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode: pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._last is None:
+            raise gym.error.ResetNeeded("call reset() before render()")
+        from standup.sim import render as env_render
+        if self.render_mode == "rgb_array":
+            if self._frame is None:
+                self._frame = env_render.FrameRenderer(self.model, self.config["env"])
+            return self._frame.draw(self._last.q)
+        if self._viewer is None:
+            self._viewer = env_render.MeshcatViewer(self.model, self.config, frame_s=1.0 / self.metadata["render_fps"])
+        self._viewer.show(self._last.q, self._last.com, self._last.zmp_x)
+        return None
+
+    def close(self):
+        """Stop the meshcat server of "human" rendering (if one was started)."""
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+        self._frame = None
+
+
+def register() -> None:
+    """Register ``standup/NaoStandUp-v0`` with Gymnasium (idempotent; ``import standup`` does it too)."""
+    _register()
+
+
+register()
+
+__all__ = ["ENV_ID", "NaoStandUpEnv", "register", "resolve_config", "resolve_robot"]

@@ -1,0 +1,397 @@
+"""The stand-up simulator: one control step (action -> motor -> torques, ZMP -> Eq. 5), compiled.
+
+This is the only simulator step: the numba learning loop (``standup.learn.qlambda``) calls ``sim_step``
+directly, and the Python ``StandUpSim`` (used by the Gymnasium environment) calls the very same
+compiled function. One step, as in the paper's Fig. 2:
+
+1. the action (0..8) changes the commanded ankle and knee velocities by -d, 0 or +d each
+   (action = 3 * ankle_change + knee_change, change index 0: -d, 1: 0, 2: +d), clipped to
+   +- ``command_velocity_fraction`` x the joint's URDF velocity limit (NAO: the motors' no-load speed);
+2. the commanded ankle and knee angles integrate the commanded velocities over the step; the hip
+   command keeps the torso at its reference pitch (``model.upright_hip``): "blend" carries the pitch
+   from Crouch's to Stand's with the knee's progress, "upright" holds it at 0;
+3. the motor model (exact zero-order hold, ``MotorModel.ad``/``.bd``) gives the joints' angles and
+   velocities after the step; their accelerations are the continuous model's at the new sample;
+4. the kernel gives torques (RNEA, foot fixed), CoM and ZMP;
+5. the episode ends on a limit (outcome "limit": a joint beyond its position limit, or a joint's
+   torque and speed beyond its motors' torque-speed envelope, ``standup.model.envelope``), a fall
+   ("fell"), standing still at Stand ("stood") or the time-out ("timeout"), checked in that order;
+   Eq. 5 gives the reward, its torque term the summed (default) or mean |tau| over the joints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from scipy.linalg import expm
+
+from standup.io.exceptions import InputError
+from standup.model import kernel
+from standup.model.envelope import TorqueSpeedEnvelope
+from standup.model.motor import MAX_STEP_S, MIN_STEP_S, MotorModel
+
+N_ACTIONS = 9
+#: Outcome codes of ``sim_step`` and their names.
+RUNNING, STOOD, FELL, LIMIT, TIMEOUT = 0, 1, 2, 3, 4
+OUTCOMES = ("running", "stood", "fell", "limit", "timeout")
+
+# Simulator parameter vector layout (float64).
+DT = 0
+DV = 1
+VCMD_MAX = 2     # 2: ankle, knee commanded-velocity clips, rad/s
+MAX_STEPS = 30    # control steps until the time-out
+LOWER = 4        # 3
+UPPER = 7        # 3
+LIMIT_TOL = 10
+STAND_Q = 11     # 3
+CROUCH_Q = 14    # 3
+PITCH_CROUCH = 17
+PITCH_STAND = 18
+TORSO_BLEND = 19  # 1.0 blend, 0.0 upright
+STAND_TOL = 20
+STILL_V = 21
+FALL_BY_HIP = 22  # 1.0 hip criterion, 0.0 ZMP
+ZMP_MARGIN = 23
+HIP_OVERHANG = 24
+R_FAIL = 25
+R_STAND = 26
+R_TIMEOUT = 27
+TORQUE_W = 28
+RAMP = 29         # 1.0 the command ramps over the step (exact FOH), 0.0 staircase (ZOH)
+ENV_STALL = 31    # joint stall torque of the torque-speed envelope, N m
+ENV_NO_LOAD = 32  # joint no-load speed of the envelope, rad/s
+ENV_ON = 33       # 1.0 leaving the envelope is a limit, 0.0 not checked
+TORQUE_SCALE = 34  # per-step torque = TORQUE_SCALE * sum |tau|: 1 "sum", 1/3 "mean"
+N_SIM = 35
+
+# Simulator state vector layout (float64).
+X_Q = 0          # 3 joint angles, rad
+X_V = 3          # 3 joint velocities, rad/s
+X_A = 6          # 3 joint accelerations, rad/s^2
+X_CMD_Q = 9      # 3 commanded angles, rad
+X_CMD_V = 12     # 2 commanded ankle, knee velocities, rad/s
+X_TAU = 14       # 3 joint torques, N m
+X_COM = 17       # 2 CoM x, z, m
+X_ZMP = 19       # ZMP x, m
+X_HIP_X = 20     # hip axis x, m
+X_TORQUE_SUM = 21  # sum over steps of the step's torque (sum or mean |tau| over joints), N m
+X_STEPS = 22     # control steps taken
+N_STATE = 23
+
+# Motor matrix layout, one row per joint: Ad (2x2), Bd (2), acceleration row of A (2) and B, and
+# the ramp-input column B1 (2) of the exact first-order-hold term.
+M_AD00, M_AD01, M_AD10, M_AD11, M_BD0, M_BD1, M_AC0, M_AC1, M_BC, M_B10, M_B11 = range(11)
+N_MOTOR = 11
+
+
+def check_sim_config(config: dict, source="config") -> None:
+    """Range checks beyond type and sign (InputError naming ``source`` and the key)."""
+    dt = config["sim"]["control_dt_s"]
+    if not MIN_STEP_S <= dt <= MAX_STEP_S:
+        raise InputError(source, f"'sim.control_dt_s' must lie in {MIN_STEP_S}..{MAX_STEP_S} s, not {dt}")
+    if config["sim"]["episode_timeout_s"] < dt:
+        raise InputError(source, "'sim.episode_timeout_s' must be at least one control step")
+    if not 0 < config["sim"]["command_velocity_fraction"] <= 1:
+        raise InputError(source, "'sim.command_velocity_fraction' must lie in (0, 1]")
+    if config["reward"]["position_limits"] not in POSITION_LIMITS:
+        raise InputError(source, f"'reward.position_limits' must be one of {', '.join(POSITION_LIMITS)}")
+    if config["reward"]["torque_measure"] not in TORQUE_MEASURES:
+        raise InputError(source, f"'reward.torque_measure' must be one of {', '.join(TORQUE_MEASURES)}")
+
+
+#: Eq. 5's torque term per control step: the |tau| of the joints summed (the paper's overall torque) or averaged.
+TORQUE_MEASURES = ("sum", "mean")
+
+
+#: Which position range the learner must stay in: "check" = the range ``standup check`` allows a
+#: routine (``standup.model.bounds.position_bounds``), "urdf" = the URDF limits +- [reward] limit_tolerance_rad.
+POSITION_LIMITS = ("check", "urdf")
+
+
+def position_limits(model, config: dict) -> tuple[np.ndarray, np.ndarray, float]:
+    """(lower (3,), upper (3,), tolerance) rad: leaving [lower - tolerance, upper + tolerance] is "limit"."""
+    if config["reward"]["position_limits"] == "check":
+        from standup.model.bounds import position_bounds
+
+        lower, upper = position_bounds(model, config)
+        return lower, upper, 0.0
+    return model.limits.lower, model.limits.upper, config["reward"]["limit_tolerance_rad"]
+
+
+def command_velocity_limits(model, config: dict) -> np.ndarray:
+    """(2,) ankle and knee commanded-velocity clips (rad/s): ``[sim] command_velocity_fraction`` of
+    the URDF velocity limits (NAO: the motors' no-load speed at the joint, 6.40 rad/s), at most
+    ``max_command_velocity_rad_s``."""
+    limit = config["sim"]["command_velocity_fraction"] * np.asarray(model.limits.velocity[:2], float)
+    return np.minimum(limit, config["sim"]["max_command_velocity_rad_s"])
+
+
+def sim_params(model, config: dict) -> np.ndarray:
+    """The simulator's parameter vector from a ``SagittalModel`` and a full configuration."""
+    check_sim_config(config)
+    sim, reward = config["sim"], config["reward"]
+    dt = sim["control_dt_s"]
+    s = np.zeros(N_SIM)
+    s[DT] = dt
+    s[DV] = sim["velocity_increment_rad_s"]
+    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config)
+    s[MAX_STEPS] = max(1, int(round(sim["episode_timeout_s"] / dt)))
+    s[LOWER:LOWER + 3], s[UPPER:UPPER + 3], s[LIMIT_TOL] = position_limits(model, config)
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    s[STAND_Q:STAND_Q + 3] = stand
+    s[CROUCH_Q:CROUCH_Q + 3] = crouch
+    s[PITCH_CROUCH] = model.torso_pitch(crouch)
+    s[PITCH_STAND] = model.torso_pitch(stand)
+    s[TORSO_BLEND] = 1.0 if sim["torso_pitch"] == "blend" else 0.0
+    s[STAND_TOL] = reward["stand_tolerance_rad"]
+    s[STILL_V] = reward["still_velocity_rad_s"]
+    s[FALL_BY_HIP] = 1.0 if sim["fall_criterion"] == "hip" else 0.0
+    s[ZMP_MARGIN] = sim["zmp_margin_m"]
+    s[HIP_OVERHANG] = sim["hip_overhang_m"]
+    s[R_FAIL] = reward["fail"]
+    s[R_STAND] = reward["stand"]
+    s[R_TIMEOUT] = reward["timeout"]
+    s[TORQUE_W] = reward["torque_weight"]
+    s[RAMP] = 1.0 if sim["command_hold"] == "ramp" else 0.0
+    envelope = TorqueSpeedEnvelope.from_config(config)
+    s[ENV_STALL], s[ENV_NO_LOAD] = envelope.stall_torque_nm, envelope.no_load_speed_rad_s
+    s[ENV_ON] = 1.0 if sim["torque_speed_limit"] else 0.0
+    s[TORQUE_SCALE] = 1.0 if reward["torque_measure"] == "sum" else 1.0 / 3.0
+    return s
+
+
+def ramp_matrix(a_cont: np.ndarray, b_cont: np.ndarray, dt_s: float) -> np.ndarray:
+    """B1 (2,) of x(dt) = Ad x + Bd u0 + B1 r for a command u(t) = u0 + r t over one step: the
+    exact response to a ramp, from the matrix exponential of the system augmented with (u, r)."""
+    m = np.zeros((4, 4))
+    m[:2, :2], m[:2, 2], m[2, 3] = a_cont, b_cont, 1.0
+    return expm(m * dt_s)[:2, 3]
+
+
+def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
+    """(3, N_MOTOR) rows of the exact ZOH matrices ``motor.ad``, ``motor.bd``, the continuous
+    acceleration row (to evaluate the acceleration at a sample) and, for ``command_hold="ramp"``,
+    the exact ramp-input column B1 (zero for "step": the command is held as a staircase)."""
+    m = np.zeros((3, N_MOTOR))
+    if command_hold == "ramp":
+        for j in range(3):
+            m[j, M_B10:M_B11 + 1] = ramp_matrix(motor.a_cont[j], motor.b_cont[j], motor.dt_s)
+    m[:, M_AD00], m[:, M_AD01] = motor.ad[:, 0, 0], motor.ad[:, 0, 1]
+    m[:, M_AD10], m[:, M_AD11] = motor.ad[:, 1, 0], motor.ad[:, 1, 1]
+    m[:, M_BD0], m[:, M_BD1] = motor.bd[:, 0], motor.bd[:, 1]
+    m[:, M_AC0], m[:, M_AC1] = motor.a_cont[:, 1, 0], motor.a_cont[:, 1, 1]
+    m[:, M_BC] = motor.b_cont[:, 1]
+    return m
+
+
+@njit(cache=True)
+def hip_command(s, ankle_cmd, knee_cmd):
+    """Hip command (rad) that gives the torso its reference pitch (``SagittalModel.upright_hip``)."""
+    pitch = 0.0
+    if s[TORSO_BLEND] > 0.5:
+        span = s[CROUCH_Q + 1] - s[STAND_Q + 1]
+        progress = 0.0
+        if abs(span) > 1e-12:
+            progress = min(1.0, max(0.0, (s[CROUCH_Q + 1] - knee_cmd) / span))
+        pitch = (1.0 - progress) * s[PITCH_CROUCH] + progress * s[PITCH_STAND]
+    return -(ankle_cmd + knee_cmd) - pitch
+
+
+@njit(cache=True)
+def _evaluate(p, x, work):
+    """Torques, CoM, ZMP and hip x of the current state into ``x``."""
+    q = x[X_Q:X_Q + 3]
+    v = x[X_V:X_V + 3]
+    a = x[X_A:X_A + 3]
+    tau = x[X_TAU:X_TAU + 3]
+    com = x[X_COM:X_COM + 2]
+    x[X_ZMP] = kernel.dynamics(p, q, v, a, tau, com, work)
+    x[X_HIP_X] = work[kernel.W_JOINT_X, 2]
+
+
+@njit(cache=True)
+def sim_reset(p, s, mot, x, work):
+    """Start an episode at rest at Crouch, commands at Crouch (the hip command's rule gives
+    Crouch's hip at Crouch, so nothing moves until an action says so)."""
+    for i in range(N_STATE):
+        x[i] = 0.0
+    for j in range(3):
+        x[X_Q + j] = s[CROUCH_Q + j]
+        x[X_CMD_Q + j] = s[CROUCH_Q + j]
+    x[X_CMD_Q + 2] = hip_command(s, x[X_CMD_Q], x[X_CMD_Q + 1])
+    for j in range(3):
+        x[X_A + j] = mot[j, M_AC0] * x[X_Q + j] + mot[j, M_AC1] * x[X_V + j] + mot[j, M_BC] * x[X_CMD_Q + j]
+    _evaluate(p, x, work)
+
+
+@njit(cache=True)
+def sim_step(p, s, mot, x, work, action):
+    """Advance the state ``x`` one control step under ``action`` (0..8); returns the outcome code
+    (RUNNING, STOOD, FELL, LIMIT or TIMEOUT)."""
+    dt = s[DT]
+    change = (action // 3 - 1, action % 3 - 1)
+    start0 = x[X_CMD_Q]
+    start1 = x[X_CMD_Q + 1]
+    start2 = x[X_CMD_Q + 2]
+    for j in range(2):
+        cv = x[X_CMD_V + j] + change[j] * s[DV]
+        vmax = s[VCMD_MAX + j]
+        cv = min(vmax, max(-vmax, cv))
+        x[X_CMD_V + j] = cv
+        x[X_CMD_Q + j] += cv * dt
+    x[X_CMD_Q + 2] = hip_command(s, x[X_CMD_Q], x[X_CMD_Q + 1])
+    ramp = s[RAMP] > 0.5
+    for j in range(3):
+        q0 = x[X_Q + j]
+        v0 = x[X_V + j]
+        u = x[X_CMD_Q + j]
+        start = start0 if j == 0 else (start1 if j == 1 else start2)
+        # "ramp": the command runs linearly from its old to its new value over the step (it is the
+        # integral of a constant commanded velocity); "step": the new value is held (staircase).
+        held = start if ramp else u
+        rate = (u - start) / dt if ramp else 0.0
+        q1 = mot[j, M_AD00] * q0 + mot[j, M_AD01] * v0 + mot[j, M_BD0] * held + mot[j, M_B10] * rate
+        v1 = mot[j, M_AD10] * q0 + mot[j, M_AD11] * v0 + mot[j, M_BD1] * held + mot[j, M_B11] * rate
+        x[X_Q + j] = q1
+        x[X_V + j] = v1
+        x[X_A + j] = mot[j, M_AC0] * q1 + mot[j, M_AC1] * v1 + mot[j, M_BC] * u
+    _evaluate(p, x, work)
+    x[X_TORQUE_SUM] += s[TORQUE_SCALE] * (abs(x[X_TAU]) + abs(x[X_TAU + 1]) + abs(x[X_TAU + 2]))
+    x[X_STEPS] += 1.0
+    return classify(p, s, x)
+
+
+@njit(cache=True)
+def classify(p, s, x):
+    """Outcome of the current state: LIMIT (position limit or torque-speed envelope), FELL, STOOD,
+    TIMEOUT (in that order) or RUNNING."""
+    tol = s[LIMIT_TOL]
+    for j in range(3):
+        if x[X_Q + j] < s[LOWER + j] - tol or x[X_Q + j] > s[UPPER + j] + tol:
+            return LIMIT
+    if s[ENV_ON] > 0.5 and envelope_usage(s, x) > 1.0:
+        return LIMIT
+    if s[FALL_BY_HIP] > 0.5:
+        if x[X_HIP_X] < p[kernel.HEEL_X] - s[HIP_OVERHANG] or x[X_HIP_X] > p[kernel.TOE_X] + s[HIP_OVERHANG]:
+            return FELL
+    else:
+        if x[X_ZMP] < p[kernel.HEEL_X] + s[ZMP_MARGIN] or x[X_ZMP] > p[kernel.TOE_X] - s[ZMP_MARGIN]:
+            return FELL
+    at_stand = True
+    for j in range(3):
+        if abs(x[X_Q + j] - s[STAND_Q + j]) > s[STAND_TOL] or abs(x[X_V + j]) > s[STILL_V]:
+            at_stand = False
+    if at_stand:
+        return STOOD
+    if x[X_STEPS] >= s[MAX_STEPS]:
+        return TIMEOUT
+    return RUNNING
+
+
+@njit(cache=True)
+def envelope_usage(s, x):
+    """Largest |tau| / stall + |qd| / no-load speed over the three joints (dimensionless; <= 1 inside
+    the torque-speed envelope, ``TorqueSpeedEnvelope.usage``)."""
+    worst = 0.0
+    for j in range(3):
+        usage = abs(x[X_TAU + j]) / s[ENV_STALL] + abs(x[X_V + j]) / s[ENV_NO_LOAD]
+        worst = max(worst, usage)
+    return worst
+
+
+@njit(cache=True)
+def average_torque(x):
+    """Mean over the episode's steps of the step's torque (N m): the summed |tau| of the three
+    joints ([reward] torque_measure = "sum") or their mean ("mean")."""
+    if x[X_STEPS] <= 0.0:
+        return 0.0
+    return x[X_TORQUE_SUM] / x[X_STEPS]
+
+
+@njit(cache=True)
+def eq5_reward(s, outcome, avg_torque):
+    """The paper's Eq. 5: fail on a limit or a fall, stand - w * average torque on standing still at
+    Stand, the time-out value at time-out, 0 while the episode runs."""
+    if outcome == LIMIT or outcome == FELL:
+        return s[R_FAIL]
+    if outcome == STOOD:
+        return s[R_STAND] - s[TORQUE_W] * avg_torque
+    if outcome == TIMEOUT:
+        return s[R_TIMEOUT]
+    return 0.0
+
+
+@dataclass
+class StepResult:
+    """What one control step yields (SI units; joint order ankle, knee, hip)."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    zmp_x: float
+    com: np.ndarray
+    done: bool
+    outcome: str
+    reward: float
+    average_torque: float
+    command_q: np.ndarray
+    command_v: np.ndarray
+
+
+class StandUpSim:
+    """The simulator with its state, for Python callers (the Gymnasium env, tests): every step calls
+    the compiled ``sim_step`` that the learning loop runs."""
+
+    def __init__(self, model, config: dict):
+        self.model = model
+        self.config = config
+        self.params = kernel.kernel_params(model)
+        self.sim = sim_params(model, config)
+        self.command_velocity_limit = self.sim[VCMD_MAX:VCMD_MAX + 2].copy()  # rad/s, ankle and knee
+        self.motor = MotorModel.from_config(config, self.sim[DT])
+        self.mot = motor_matrices(self.motor, config["sim"]["command_hold"])
+        self.x = np.zeros(N_STATE)
+        self.work = kernel.scratch()
+        self.dt_s = float(self.sim[DT])
+        self.max_steps = int(self.sim[MAX_STEPS])
+        self.reset()
+
+    def reset(self) -> StepResult:
+        """Back to rest at Crouch."""
+        sim_reset(self.params, self.sim, self.mot, self.x, self.work)
+        return self._result(RUNNING)
+
+    def step(self, action: int) -> StepResult:
+        """One control step under ``action`` (0..8)."""
+        action = int(action)
+        if not 0 <= action < N_ACTIONS:
+            raise ValueError(f"action must be in 0..{N_ACTIONS - 1}, not {action}")
+        outcome = sim_step(self.params, self.sim, self.mot, self.x, self.work, action)
+        return self._result(outcome)
+
+    @property
+    def steps(self) -> int:
+        return int(self.x[X_STEPS])
+
+    def _result(self, outcome: int) -> StepResult:
+        x = self.x
+        avg = float(average_torque(x))
+        return StepResult(
+            q=x[X_Q:X_Q + 3].copy(), v=x[X_V:X_V + 3].copy(), a=x[X_A:X_A + 3].copy(),
+            tau=x[X_TAU:X_TAU + 3].copy(), zmp_x=float(x[X_ZMP]), com=x[X_COM:X_COM + 2].copy(),
+            done=outcome != RUNNING, outcome=OUTCOMES[outcome],
+            reward=float(eq5_reward(self.sim, outcome, avg)), average_torque=avg,
+            command_q=x[X_CMD_Q:X_CMD_Q + 3].copy(), command_v=x[X_CMD_V:X_CMD_V + 2].copy())
+
+
+def action_index(ankle_change: int, knee_change: int) -> int:
+    """Action number for velocity changes (-1, 0, +1) of ankle and knee."""
+    return 3 * (int(ankle_change) + 1) + (int(knee_change) + 1)
+
+
+__all__ = ["StandUpSim", "StepResult", "sim_step", "sim_reset", "sim_params", "motor_matrices",
+           "eq5_reward", "average_torque", "classify", "envelope_usage", "command_velocity_limits", "action_index",
+           "OUTCOMES", "N_ACTIONS", "TORQUE_MEASURES"]
