@@ -20,7 +20,9 @@ from standup.evaluate.saving_share import saving_fraction
 from standup.model.bounds import position_bounds
 from standup.model.route import read_route_csv, write_route_csv
 from standup.model.sagittal import SagittalModel
-from standup.optimal.solve import StandUpProblem, optimal_route, problem_bounds
+from standup.optimal.constraints import problem_bounds
+from standup.optimal.problem import StandUpProblem
+from standup.optimal.solve import optimal_route
 
 #: A coarse grid for the tests (50 ms knots, 10 ms samples); the default is 25 ms knots.
 COARSE = {"knot_spacing_s": 0.05, "sample_dt_s": 0.01}
@@ -309,7 +311,7 @@ def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_l
     t = solved.problem.t
     p_el, e_el = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(electrical.trajectory))
     p_le, e_le = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(solved.trajectory))
-    from standup.optimal.solve import stock_trajectory
+    from standup.optimal.problem import stock_trajectory
 
     st = stock_trajectory(model, t, 4.0)
     p_st, _ = judged(t, st.q, st.qd, st.qdd)

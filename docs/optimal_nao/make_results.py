@@ -22,7 +22,7 @@ def _route_entry(model, config, route, solver=None) -> dict:
     """What the README says about one route: `standup evaluate`'s totals, the check, the motor usage."""
     from standup.evaluate.checks import check_route
     from standup.evaluate.energy import evaluate_motion, motion_from_route
-    from standup.optimal.solve import route_usage
+    from standup.optimal.summary import route_usage
 
     m = evaluate_motion(model, motion_from_route(route, config), config).metrics
     report = check_route(route, model, config)
@@ -46,13 +46,10 @@ def _solve(model, config, objective, envelope=True):
     """(OptimalResult, solver-grid summary) of one optimum; ``envelope=False`` drops the motor line
     (the optimum as it was before the envelope, for comparison only)."""
     from standup.model.route import Route
-    from standup.optimal.solve import (
-        ElectricalObjective,
-        StandUpProblem,
-        electrical_power_of,
-        problem_bounds,
-        solve,
-    )
+    from standup.optimal.constraints import problem_bounds
+    from standup.optimal.objectives import ElectricalObjective, electrical_power_of
+    from standup.optimal.problem import StandUpProblem
+    from standup.optimal.solve import solve
 
     o = config["optimal"]
     problem = StandUpProblem(model, o["duration_s"], int(round(o["duration_s"] / o["knot_spacing_s"])),

@@ -13,7 +13,9 @@ from standup.io.exceptions import CheckFailed
 from standup.io.files import atomic_write_json, atomic_write_text, staged_out_dir
 from standup.model.route import write_route_csv
 from standup.model.sagittal import SagittalModel
-from standup.optimal.solve import optimal_route, stock_trajectory, summarize
+from standup.optimal.problem import stock_trajectory
+from standup.optimal.solve import optimal_route
+from standup.optimal.summary import summarize
 
 
 def add_parser(sub) -> None:

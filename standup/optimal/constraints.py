@@ -1,0 +1,83 @@
+"""The optimum's feasible set: the limits of ``standup check`` with headroom, their violation, their sources."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from standup.io.exceptions import InputError
+from standup.model.bounds import position_bounds
+from standup.model.envelope import TorqueSpeedEnvelope
+from standup.optimal.problem import Trajectory
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """The feasible set's numbers, all from the URDF and the configuration."""
+
+    lower: np.ndarray  # rad, position limits widened by the tolerance
+    upper: np.ndarray
+    velocity: np.ndarray  # rad/s
+    effort: np.ndarray  # N m
+    zmp_lo: float  # m, heel edge + margin
+    zmp_hi: float  # m, toe edge - margin
+    stall_torque_nm: float = math.inf  # the motors' torque-speed line (standup.model.envelope) at the joint:
+    no_load_speed_rad_s: float = math.inf  # |tau| / stall + |qd| / no_load <= usage_max
+    usage_max: float = 1.0
+
+
+def problem_bounds(model, config: dict) -> Bounds:
+    """The limits of ``standup check`` (``[checks]``: position range, velocity and effort fractions, ZMP
+    margin, and the motors' torque-speed line of ``standup.model.envelope``), tightened by the ``[optimal]``
+    headroom so that the optimum passes the check, which judges the cubic spline through the route's
+    10 ms samples rather than the solver's quintic (see ``CONSTRAINTS``)."""
+    c, o, lim = config["checks"], config["optimal"], model.limits
+    if not o["headroom"] < 1.0:
+        raise InputError("optimal.headroom", f"must be below 1 (a share of each limit), not {o['headroom']}")
+    lower, upper = position_bounds(model, config)
+    shrink = o["position_headroom_rad"]
+    margin = c["zmp_margin_m"] + o["zmp_headroom_m"]
+    lo, hi = model.heel_x + margin, model.toe_x - margin
+    if lo >= hi:
+        raise InputError("checks.zmp_margin_m", f"margin {margin} m leaves no room on a {model.toe_x - model.heel_x} m sole")
+    keep = 1.0 - o["headroom"]
+    envelope = TorqueSpeedEnvelope.from_config(config)
+    return Bounds(lower + shrink, upper - shrink, keep * c["velocity_limit_fraction"] * np.asarray(lim.velocity, float),
+                  keep * c["effort_limit_fraction"] * np.asarray(lim.effort, float), lo, hi,
+                  envelope.stall_torque_nm, envelope.no_load_speed_rad_s, keep)
+
+
+def constraint_violation(traj: Trajectory, tau, zmp_x, bounds: Bounds) -> dict[str, float]:
+    """Largest violation (>= 0) of each constraint over the samples: position (rad), velocity (rad/s),
+    torque (N m), ZMP (m)."""
+    pos = np.maximum(bounds.lower - traj.q, traj.q - bounds.upper).max()
+    vel = (np.abs(traj.qd) - bounds.velocity).max()
+    eff = (np.abs(tau) - bounds.effort).max()
+    zmp = np.maximum(bounds.zmp_lo - zmp_x, zmp_x - bounds.zmp_hi).max()
+    usage = (np.abs(tau) / bounds.stall_torque_nm + np.abs(traj.qd) / bounds.no_load_speed_rad_s - bounds.usage_max).max()
+    return {k: float(max(v, 0.0)) for k, v in (("position_rad", pos), ("velocity_rad_s", vel), ("torque_nm", eff),
+                                                ("zmp_m", zmp), ("torque_speed_usage", usage))}
+
+
+
+#: Every constraint of the transcription and where its numbers come from (written into summary.json).
+CONSTRAINTS = (
+    ("ends", "Crouch at rest at t = 0, Stand at rest at t = T (value, velocity and acceleration fixed)",
+     "the model's postures (urdf/*.postures.toml)"),
+    ("hip", "the learner's torso rule (blend)", "standup/sim/step.py hip_command, [sim] torso_pitch"),
+    ("position", "every joint inside the range of standup check, less [optimal] position_headroom_rad",
+     "URDF limits, [checks] joint_limit_margin_rad / posture_tolerance_rad / limit_tolerance_rad"),
+    ("velocity", "|qd| and the sample-to-sample speed within (1 - [optimal] headroom) x the check's limit",
+     "URDF velocity limit x [checks] velocity_limit_fraction"),
+    ("effort", "|RNEA torque| within (1 - [optimal] headroom) x the check's limit",
+     "URDF effort limit x [checks] effort_limit_fraction"),
+    ("zmp", "ZMP inside the sole by the check's margin plus [optimal] zmp_headroom_m",
+     "URDF sole (heel and toe edges), [checks] zmp_margin_m"),
+    ("torque_speed", "|tau| / stall + |qd| / no-load <= 1 - [optimal] headroom at every sample, as the "
+                     "four faces |tau / S +- qd / W| <= 1 of the diamond",
+     "the motors' line, standup/model/envelope.py from [electrical] (stall torque, no-load speed, gear ratio, gear "
+     "efficiency, motors per joint)"),
+)
+

@@ -1,0 +1,76 @@
+"""The optimum's summary (summary.json): costs against the stock routine, peaks, torque-speed usage, sources."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from standup.model.envelope import TorqueSpeedEnvelope
+from standup.model.route import Route
+from standup.optimal.constraints import CONSTRAINTS
+from standup.optimal.problem import SPLINE_DEGREE
+from standup.optimal.solve import OptimalResult
+
+
+def route_usage(route: Route, model, config: dict, efficiency: float | None = None) -> np.ndarray:
+    """(N, 3) torque-speed usage of a route as sent (its samples' exact derivatives, RNEA torques)."""
+    from standup.evaluate.differentiate import spline_derivatives
+
+    q, qd, qdd = spline_derivatives(route.t, route.q)
+    tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    return TorqueSpeedEnvelope.from_config(config, efficiency).usage(tau, qd)
+
+
+def summarize(result: OptimalResult, model, stock_tau, config: dict | None = None, **extra) -> dict:
+    """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid;
+    with ``config``, also the route's torque-speed usage (as sent, at the configured efficiency and at 1)."""
+    joints = ("ankle", "knee", "hip")
+    problem, traj = result.problem, result.trajectory
+
+    def per_joint(values):
+        d = {j: float(v) for j, v in zip(joints, values)}
+        d["total"] = float(np.sum(values))
+        return d
+
+    if config is not None:
+        def peak(usage):
+            d = {j: float(v) for j, v in zip(joints, usage.max(axis=0))}
+            d["total"] = float(usage.max())  # the worst joint (a usage does not add up)
+            return d
+
+        extra["torque_speed"] = {
+            "stall_torque_nm": result.bounds.stall_torque_nm, "no_load_speed_rad_s": result.bounds.no_load_speed_rad_s,
+            "usage_max": result.bounds.usage_max,
+            "peak_usage": peak(route_usage(result.route, model, config)),
+            "peak_usage_efficiency_1": peak(route_usage(result.route, model, config, 1.0)),
+            "definition": "usage = |tau| / stall + |qd| / no-load of the route as sent (not-a-knot cubic through its "
+                          "samples, RNEA torque); total = the worst joint"}
+        extra["constraints"] = [{"name": n, "constraint": c, "source": src} for n, c, src in CONSTRAINTS]
+
+    stock = problem.lost_energy(stock_tau)
+    margin = model.zmp_margin(result.zmp_x)
+    return {
+        "objective": result.objective,
+        "objective_value": result.objective_value,
+        "duration_s": problem.duration_s,
+        "solver": "IPOPT through casadi nlpsol; torques and ground wrench from Pinocchio RNEA with analytical "
+                  "derivatives (computeRNEADerivatives); Gauss-Newton Hessian (generalized for electrical)",
+        "status": result.status,
+        "success": result.success,
+        "iterations": max(len(result.iterations) - 1, 0),
+        "final_cost": result.iterations[-1]["cost"] if result.iterations else None,
+        "final_constraint_violation": result.iterations[-1]["constraint_violation"] if result.iterations else None,
+        "grid": {"intervals": problem.intervals, "knot_spacing_s": problem.duration_s / problem.intervals,
+                 "spline_degree": SPLINE_DEGREE, "sample_dt_s": float(problem.t[1] - problem.t[0]),
+                 "samples": problem.n, "decision_variables": problem.nx, "route_samples": len(result.route)},
+        "torso_rule": "the learner's blend: hip = upright_hip(ankle, knee, pitch), pitch linear in the knee's "
+                      "progress from Crouch's torso pitch to Stand's",
+        "lost_energy": per_joint(result.lost_energy),
+        "stock_lost_energy": per_joint(stock),
+        "saving_vs_stock_pct": float(100.0 * (1.0 - result.lost_energy.sum() / stock.sum())),
+        "electrical_power_w": result.electrical_power_w,
+        "peak_abs_torque_nm": per_joint(np.abs(result.torques).max(axis=0)),
+        "peak_abs_velocity_rad_s": per_joint(np.abs(traj.qd).max(axis=0)),
+        "min_zmp_margin_m": float(margin.min()),
+        "constraint_violation": result.violation,
+        **extra,
+    }
