@@ -1,0 +1,167 @@
+"""The energy-optimal Crouch-to-Stand motion: the transcription's NLP solved by IPOPT (casadi ``nlpsol``)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import sparse
+
+from standup.io.exceptions import InputError
+from standup.model.route import Route
+from standup.optimal.constraints import Bounds, constraint_violation, problem_bounds
+from standup.optimal.objectives import ElectricalObjective, electrical_power_of
+from standup.optimal.problem import StandUpProblem, Trajectory
+
+
+@dataclass
+class OptimalResult:
+    """The solved optimum: the route, its trajectory on the grid, costs and the solver's log."""
+
+    route: Route
+    trajectory: Trajectory
+    torques: np.ndarray  # (N, 3) N m on the grid
+    zmp_x: np.ndarray  # (N,) m
+    lost_energy: np.ndarray  # (3,) Eq. 8 per joint, N^2 m^2
+    objective: str
+    objective_value: float
+    status: str
+    success: bool
+    iterations: list[dict] = field(default_factory=list)
+    violation: dict = field(default_factory=dict)
+    x: np.ndarray | None = None
+    problem: StandUpProblem | None = None
+    bounds: Bounds | None = None
+    electrical_power_w: float | None = None  # mean electrical input power (W), DC motor model, on the grid
+
+
+def constraint_rows(problem: StandUpProblem, bounds: Bounds, x, q, qd, tau, fz, ty) -> tuple[list, list, list]:
+    """(g, lower, upper) of the NLP: positions, velocities (at the samples and sample to sample on the route
+    grid), torques, the ZMP inside the sole and the torque-speed diamond, as casadi expressions of x."""
+    from standup.optimal.casadi_bridge import to_casadi
+
+    n, inf = problem.n, np.inf
+    chord = [to_casadi(sparse.csc_matrix(problem.chord_lin[:, j])) @ x + problem.chord_off[:, j] for j in range(3)]
+    m = len(problem.chord_off)
+    # the torque-speed diamond |tau| / S + |qd| / W <= u as its four faces: |tau / S + qd / W| <= u and
+    # |tau / S - qd / W| <= u (exact, and linear in (tau, qd), so smooth for IPOPT)
+    diamond = [tau[:, j] / bounds.stall_torque_nm + sign * qd[j] / bounds.no_load_speed_rad_s
+               for j in range(3) for sign in (1.0, -1.0)]
+    g = [*q, *qd, *chord, tau[:, 0], tau[:, 1], tau[:, 2],
+         -ty - bounds.zmp_lo * fz,  # ZMP = -ty / fz >= heel edge + margin (fz > 0)
+         ty + bounds.zmp_hi * fz, *diamond]  # ZMP <= toe edge - margin
+    lbg = [np.full(n, bounds.lower[j]) for j in range(3)] + [np.full(n, -bounds.velocity[j]) for j in range(3)] \
+        + [np.full(m, -bounds.velocity[j]) for j in range(3)] \
+        + [np.full(n, -bounds.effort[j]) for j in range(3)] + [np.zeros(n), np.zeros(n)] \
+        + [np.full(n, -bounds.usage_max) for _ in diamond]
+    ubg = [np.full(n, bounds.upper[j]) for j in range(3)] + [np.full(n, bounds.velocity[j]) for j in range(3)] \
+        + [np.full(m, bounds.velocity[j]) for j in range(3)] \
+        + [np.full(n, bounds.effort[j]) for j in range(3)] + [np.full(n, inf), np.full(n, inf)] \
+        + [np.full(n, bounds.usage_max) for _ in diamond]
+    return g, lbg, ubg
+
+
+def ipopt_options(section: dict, objective: str, log_path: str | Path | None, warm_start: bool) -> dict:
+    """casadi ``nlpsol`` options for IPOPT from the ``[optimal]`` settings (tolerances, iterations, warm start)."""
+    opts = {
+        "ipopt.tol": section["tolerance"],
+        "ipopt.constr_viol_tol": section["constraint_tolerance"],
+        "ipopt.max_iter": section["max_iterations"],
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.bound_relax_factor": 0.0,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "print_time": False,
+    }
+    if log_path is not None:
+        opts["ipopt.output_file"] = str(log_path)
+        opts["ipopt.file_print_level"] = 5
+    if objective == "electrical":  # L-BFGS on a nearly non-smooth cost: stop at IPOPT's acceptable level
+        opts["ipopt.acceptable_tol"] = section["acceptable_tolerance"]
+        opts["ipopt.acceptable_obj_change_tol"] = section["acceptable_cost_change"]
+        opts["ipopt.acceptable_iter"] = 5
+    if warm_start:  # keep the barrier small so the first steps stay near the start
+        opts["ipopt.mu_init"] = section["warm_start_mu"]
+        opts["ipopt.mu_strategy"] = "monotone"
+        opts["ipopt.warm_start_init_point"] = "yes"
+    return opts
+
+
+def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str = "lost-energy",
+          electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None) -> OptimalResult:
+    """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
+
+    ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``.
+    """
+    import casadi as ca
+    from tqdm import tqdm
+
+    from standup.optimal.casadi_bridge import dynamics_function, to_casadi
+    from standup.optimal.objectives import objective_cost
+
+    bar = tqdm(desc="optimal: model evaluations", unit="eval", disable=not progress, leave=False, mininterval=1.0)
+    dyn = dynamics_function(problem, on_eval=lambda: bar.update(1))
+    n, nx = problem.n, problem.nx
+    x = ca.MX.sym("x", nx)
+    y = dyn(x)
+    tau = ca.reshape(y[: 3 * n], 3, n).T  # (N, 3)
+    fz, ty = y[3 * n: 4 * n], y[4 * n:]
+    mats = [[to_casadi(problem.linear_map(d, j)) for j in range(3)] for d in range(3)]
+    q = [mats[0][j] @ x + problem.off[0, :, j] for j in range(3)]
+    qd = [mats[1][j] @ x + problem.off[1, :, j] for j in range(3)]
+    cost = objective_cost(problem, objective, x, tau, qd, electrical)
+    g, lbg, ubg = constraint_rows(problem, bounds, x, q, qd, tau, fz, ty)
+    opts = ipopt_options(section, objective, log_path, warm_start=x0 is not None)
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", sum(len(b) for b in lbg))
+    opts["hess_lag"] = ca.Function("nlp_hess_l", [x, ca.MX.sym("p", 0), lam_f, lam_g],
+                                   [ca.triu(lam_f * cost.hessian)],
+                                   ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+    solver = ca.nlpsol("standup_optimal", "ipopt", {"x": x, "f": cost.value, "g": ca.vertcat(*g)}, opts)
+    x0 = problem.initial_guess() if x0 is None else np.asarray(x0, dtype=float)
+    try:
+        sol = solver(x0=x0, lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
+    finally:
+        bar.close()
+    stats = solver.stats()
+    x_opt = np.asarray(sol["x"]).ravel()
+    it = stats.get("iterations", {})
+    iterations = [{"iteration": i, "cost": float(c), "constraint_violation": float(p), "dual_infeasibility": float(d)}
+                  for i, (c, p, d) in enumerate(zip(it.get("obj", []), it.get("inf_pr", []), it.get("inf_du", [])))]
+    traj = problem.trajectory(x_opt)
+    tau_opt, wrench = problem.dynamics(x_opt)
+    zmp_x = -wrench[:, 1] / wrench[:, 0]
+    return OptimalResult(
+        route=Route(traj.t, traj.q), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
+        lost_energy=problem.lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
+        status=str(stats.get("return_status")), success=bool(stats.get("success")), iterations=iterations,
+        violation=constraint_violation(traj, tau_opt, zmp_x, bounds), x=x_opt, problem=problem, bounds=bounds)
+
+
+def optimal_route(model, config: dict, duration_s: float | None = None, objective: str | None = None,
+                  log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
+    """Solve the optimal Crouch-to-Stand motion of ``duration_s`` (s, default ``[optimal] duration_s``) on
+    ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``.
+    ``objective`` "lost-energy" (Eq. 8) or "electrical" (mean electrical power through the DC motor
+    model, started from the lost-energy optimum)."""
+    section = config["optimal"]
+    duration_s = float(section["duration_s"] if duration_s is None else duration_s)
+    objective = section["objective"] if objective is None else objective
+    if objective not in ("lost-energy", "electrical"):
+        raise InputError("--objective", f"unknown objective '{objective}'")
+    if config.get("sim", {}).get("torso_pitch", "blend") != "blend":
+        raise InputError("sim.torso_pitch", "the optimum needs the 'blend' torso rule: NAO's Crouch and Stand are not "
+                                            "upright, so a torso held at pitch 0 cannot start and end at rest in them")
+    intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
+    problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"], section["route_dt_s"])
+    bounds = problem_bounds(model, config)
+    x0 = None
+    if objective == "electrical":
+        first = solve(problem, bounds, section, "lost-energy", progress=progress)
+        x0 = first.x
+    electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
+    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress, x0=x0)
+    result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
+    result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
+                                      / problem.duration_s)
+    return result
