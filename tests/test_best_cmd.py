@@ -29,15 +29,15 @@ def test_best_keeps_the_highest_reward_that_passes_check_and_notes_the_one_that_
     # the check (20 mm, the learner keeps 10 mm) makes some fail. It changes no learning run.
     cfg = overlay(load_config(), {"checks": {"zmp_margin_m": 0.02}})
     params = {k: cfg["learning"][k] for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes")}
-    verdict = {}
-    for seed in range(6):
+    verdict = {}  # seed -> check verdict of a route that stood
+    for seed in range(12):
         result = learn(model, cfg, seed)
-        verdict[seed] = (result.greedy_outcome == "stood"
-                         and check_route(route_4s(result.greedy_route, model, cfg), model, cfg).passed)
+        if result.greedy_outcome == "stood":
+            verdict[seed] = check_route(route_4s(result.greedy_route, model, cfg), model, cfg).passed
         if True in verdict.values() and False in verdict.values():
             break
     good = next(s for s, v in verdict.items() if v)
-    bad = next(s for s, v in verdict.items() if not v)
+    bad = next(s for s, v in verdict.items() if not v)  # stood, yet its 4 s routine fails the check
     # A best folder whose highest reward (run 0) is the failing seed; run 1 is the passing one.
     out = tmp_path / "best"
     records = [{"key": "run00", "run": 0, "seed": bad, "reward": 2.9, "outcome": "stood"},
