@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.contact_run import motor_response
 from standup.energy import JOINTS, evaluate_motion, motion_from_route, power_metrics
 from standup.route import Route
 
@@ -19,27 +20,44 @@ def _per_joint(values) -> dict:
     return {j: float(v) for j, v in zip(JOINTS, values)}
 
 
+def _energy_block(mj: dict, ours: dict) -> tuple[dict, dict]:
+    """(total, joints) of ``{key: {"mujoco", "evaluate", "diff_pct"}}`` from two ``power_metrics`` dicts."""
+    total = {k: {"mujoco": mj["total"][k], "evaluate": ours["total"][k],
+                 "diff_pct": _rel_pct(mj["total"][k], ours["total"][k])} for k in ENERGY_KEYS}
+    joints = {j: {k: {"mujoco": mj["joints"][j][k], "evaluate": ours["joints"][j][k],
+                      "diff_pct": _rel_pct(mj["joints"][j][k], ours["joints"][j][k])} for k in ENERGY_KEYS}
+              for j in JOINTS}
+    return total, joints
+
+
 def agreement(model, record, route: Route, config: dict, evaluation=None) -> dict:
     """The agreement block of summary.json (SI units; ``*_pct`` = 100 (MuJoCo - ours) / |ours|).
 
     * tracking: simulated joint angle against the commanded route and against the motor model's
       reference (what the servo tracks), over the whole run;
-    * torque_vs_rnea: MuJoCo's actuator torques against ``SagittalModel.rnea`` (foot fixed) of the
-      simulated motion (its angles, speeds and integrator accelerations) plus the rotor inertia's
-      J qdd (MuJoCo's armature, ``rotor_inertia_rms_nm`` says how much it is), over the whole run;
+    * torque_vs_rnea: MuJoCo's actuator torques (those its steps applied) against
+      ``SagittalModel.rnea`` (foot fixed) of the simulated motion (its angles, speeds and
+      integrator accelerations) plus the rotor inertia's J qdd (MuJoCo's armature,
+      ``rotor_inertia_rms_nm`` says how much it is), over the whole run;
     * cop_vs_zmp: MuJoCo's centre of pressure against ``SagittalModel.zmp`` of the simulated
       motion (whole run) and against the ZMP ``standup evaluate`` computes for the route (over
       the route, its grid interpolated to the servo samples);
-    * energy: Eqs. 6-8 (``power_metrics``) of MuJoCo's actuator torques and joint speeds over the
-      route's duration, against ``standup evaluate``'s metrics of the route (``evaluation``: an
-      ``energy.Evaluation`` of it, computed here when None).
+    * energy: Eqs. 6-8 (``power_metrics``) over the route's duration of MuJoCo's joint torques
+      like for like with ``standup evaluate``'s metrics of the route (``evaluation``: an
+      ``energy.Evaluation`` of it, computed here when None): the torque the drives pass to the
+      links, the actuator torque less the rotors' own J qdd (``evaluate``'s rigid-body model has
+      no rotors; ``energy_with_rotor`` gives the same with it);
+    * motor_lag: ``standup evaluate`` of the motion the Eq. 2 motor model makes of the route
+      (``contact_run.motor_response``, our model alone, no MuJoCo) against ``evaluate`` of the
+      route: how much of the energy difference NAO's joint lag alone explains, the route being a
+      command that the joints follow late.
     """
     ev = evaluation or evaluate_motion(model, motion_from_route(route, config, "route"), config)
     t, q, qd, qdd, tau = record.t, record.q, record.qd, record.qdd, record.tau
     cmd_err = q - record.command
     ref_err = q - record.q_ref
     rnea = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
-    rotor = config["simulate"]["rotor_inertia_kg_m2"] * qdd
+    rotor = record.rotor_inertia * qdd
     d_tau = tau - (rnea + rotor)
     zmp_sim = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     contact = record.normal_force > 0
@@ -50,16 +68,26 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
     d_cop_sim = np.abs(record.cop_x[contact] - zmp_sim[contact])
     d_cop_eval = np.abs(cop_route[both] - zmp_eval[both])
     complete = bool(t[-1] >= route.duration_s - 1e-9)
-    mj = power_metrics(t[in_route], tau[in_route], qd[in_route], config["evaluation"]["power_std_of"])
+    std_of = config["evaluation"]["power_std_of"]
     ours = ev.metrics
-    energy = {"window_s": [0.0, float(t[in_route][-1])], "complete": complete, "total": {}, "joints": {}}
-    for k in ENERGY_KEYS:
-        energy["total"][k] = {"mujoco": mj["total"][k], "evaluate": ours["total"][k],
-                              "diff_pct": _rel_pct(mj["total"][k], ours["total"][k])}
-    for j in JOINTS:
-        energy["joints"][j] = {k: {"mujoco": mj["joints"][j][k], "evaluate": ours["joints"][j][k],
-                                   "diff_pct": _rel_pct(mj["joints"][j][k], ours["joints"][j][k])}
-                               for k in ENERGY_KEYS}
+    window = [0.0, float(t[in_route][-1])]
+    link = power_metrics(t[in_route], (tau - rotor)[in_route], qd[in_route], std_of)
+    total, joints = _energy_block(link, ours)
+    energy = {"window_s": window, "complete": complete,
+              "torque": "actuator torque less the rotor inertia's J qdd: the torque on the links, as evaluate's RNEA",
+              "total": total, "joints": joints}
+    with_rotor = power_metrics(t[in_route], tau[in_route], qd[in_route], std_of)
+    total, joints = _energy_block(with_rotor, ours)
+    energy_with_rotor = {"window_s": window, "torque": "actuator torque (rotor inertia included)",
+                         "total": total, "joints": joints}
+    lagged = evaluate_motion(model, motion_from_route(motor_response(route, config), config, "motor response"),
+                             config).metrics
+    motor_lag = {"what": "standup evaluate of the route's Eq. 2 motor-model response against evaluate of the "
+                         "route (no MuJoCo): the joints' lag alone",
+                 "total": {k: {"motor_response": lagged["total"][k], "evaluate": ours["total"][k],
+                               "diff_pct": _rel_pct(lagged["total"][k], ours["total"][k])} for k in ENERGY_KEYS},
+                 "mujoco_vs_motor_response_pct": {k: _rel_pct(link["total"][k], lagged["total"][k])
+                                                  for k in ENERGY_KEYS}}
     return {
         "tracking": {
             "max_abs_command_error_rad": _per_joint(np.abs(cmd_err).max(axis=0)),
@@ -79,4 +107,6 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
             "samples_without_contact": int((~contact).sum()),
         },
         "energy": energy,
+        "energy_with_rotor": energy_with_rotor,
+        "motor_lag": motor_lag,
     }, ev, zmp_sim

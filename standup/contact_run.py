@@ -9,6 +9,7 @@ import numpy as np
 from standup.contact_model import build_contact_model, require_mujoco, sole_contact
 from standup.differentiate import spline_derivatives
 from standup.exceptions import InputError
+from standup.motor import MotorModel
 from standup.route import Route
 from standup.servo import Servo
 
@@ -17,11 +18,13 @@ from standup.servo import Servo
 class SimulationRecord:
     """Every servo period k at time t[k] (s, 0 = the route's start): the state, and what MuJoCo
     computed at it. base (N, 3): x m, z m, pitch rad; q, qd, qdd (N, 3) joints (rad, rad/s, rad/s^2,
-    qdd the integrator's own over the period's first physics step: (qd after it - qd) / timestep); tau (N, 3) actuator torques N m; command
+    qdd the integrator's own over the period's first physics step: (qd after it - qd) / timestep); tau (N, 3)
+    the actuator torques that step applied (N m, ``Servo.applied_torque``: rotor inertia included); command
     (N, 3) the route's angle; q_ref (N, 3) the motor model's output the servos track; limit (N, 3)
     the torque limit in force; normal_force (N,) N; cop_x (N,) centre of pressure in the foot frame
     m (nan without contact); heel_z, toe_z (N,) sole edge heights m; com (N, 2) world CoM x, z m;
-    com_cmd_z (N,) the commanded posture's CoM height (foot frame) m."""
+    com_cmd_z (N,) the commanded posture's CoM height (foot frame) m; rotor_inertia (3,) the joints'
+    armature kg m^2 (``contact_model.rotor_inertia``)."""
 
     t: np.ndarray
     base: np.ndarray
@@ -42,6 +45,7 @@ class SimulationRecord:
     stopped_early: bool
     envelope_note: str
     gains: dict
+    rotor_inertia: np.ndarray
 
 
 def check_simulate_config(config: dict) -> None:
@@ -67,6 +71,17 @@ def commands_at(route: Route, t) -> np.ndarray:
     inside = np.clip(t, route.t[0], route.t[-1])
     q, _, _ = spline_derivatives(route.t, route.q, inside)
     return np.where((t > route.t[-1])[:, None], route.q[-1], q)
+
+
+def motor_response(route: Route, config: dict) -> Route:
+    """What the Eq. 2 motor model (``[motor]``) makes of ``route`` when the servos play it: from rest
+    at its first sample, the command ``commands_at`` held over each servo period
+    (``[simulate] servo_period_s``), the model's exact step; its angles every servo period over the
+    route's duration. The reference the MuJoCo servos track, computed without MuJoCo."""
+    period = float(config["simulate"]["servo_period_s"])
+    t = np.arange(int(np.floor(route.duration_s / period + 1e-9)) + 1) * period
+    q, _, _ = MotorModel.from_config(config, period).respond(commands_at(route, t)[:-1], angle0=route.q[0])
+    return Route(t, q)
 
 
 def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
@@ -109,7 +124,8 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
         data.ctrl[:3] = setpoints[0]
         mujoco.mj_step(mj, data)  # forward at t[k] (forces, contacts, sites), then integrate one physics step
         qd_next[k] = data.qvel[3:6]
-        rec["tau"][k] = data.actuator_force[:3]
+        rec["tau"][k] = servo.applied_torque(data.actuator_force[:3], setpoints[0], rec["q"][k], rec["qd"][k],
+                                             qd_next[k], rec["limit"][k])
         rec["normal_force"][k], rec["cop_x"][k] = sole_contact(cm, data, base)
         rec["heel_z"][k], rec["toe_z"][k] = data.site_xpos[cm.heel_site][2], data.site_xpos[cm.toe_site][2]
         rec["com"][k] = data.subtree_com[cm.foot_body][[0, 2]]
@@ -127,4 +143,5 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
         normal_force=rec["normal_force"][keep], cop_x=rec["cop_x"][keep], heel_z=rec["heel_z"][keep],
         toe_z=rec["toe_z"][keep], com=rec["com"][keep], com_cmd_z=com_cmd_z[keep],
         route_duration_s=route.duration_s, stopped_early=stopped, envelope_note=servo.envelope_note,
-        gains={"kp_nm_rad": servo.kp.tolist(), "kd_nms_rad": servo.kd.tolist()})
+        gains={"kp_nm_rad": servo.kp.tolist(), "kd_nms_rad": servo.kd.tolist()},
+        rotor_inertia=cm.rotor_inertia.copy())

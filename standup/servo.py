@@ -15,7 +15,10 @@ Each servo period (``[simulate] servo_period_s``, several physics steps ``timest
    envelope at the joint's present speed (``standup.envelope``).
 
 The damping term is MuJoCo's (an affine actuator bias), so the implicit integrator treats it
-implicitly and stiff gains stay stable.
+implicitly and stiff gains stay stable. That also means the torque a physics step applies is not
+MuJoCo's ``actuator_force`` (the PD at the step's starting speed) but the PD at the step's end
+speed, tau - kd (qd_next - qd), while the torque is not clamped (a clamped torque has no speed
+derivative, MuJoCo applies it as it is): ``Servo.applied_torque``, what the record keeps.
 """
 
 from __future__ import annotations
@@ -53,6 +56,16 @@ def envelope_for(model, config: dict) -> tuple[TorqueSpeedEnvelope | None, str]:
                   f"{env.no_load_speed_rad_s:.3f} rad/s (other motors); URDF effort limits only")
 
 
+def implicit_step_torque(force, unclipped, kd, qd, qd_next, limit) -> np.ndarray:
+    """The torque (N m) a PD actuator applied over one implicit-in-velocity MuJoCo step: its
+    ``actuator_force`` ``force`` (at the step's starting speed ``qd``) moved to the end speed
+    ``qd_next`` by its damping ``kd`` (N m s/rad), force - kd (qd_next - qd), where the PD's
+    ``unclipped`` torque lies within ``limit``; a clipped torque has no speed derivative and is
+    applied as it is."""
+    clipped = np.abs(np.asarray(unclipped, float)) > np.asarray(limit, float)
+    return np.asarray(force, float) - np.where(clipped, 0.0, np.asarray(kd) * (np.asarray(qd_next) - qd))
+
+
 class Servo:
     """The three joint servos (ankle, knee, hip) of one simulation."""
 
@@ -87,6 +100,13 @@ class Servo:
         mj_model.actuator_forcerange[:3, 0] = -limit
         mj_model.actuator_forcerange[:3, 1] = limit
         return limit
+
+    def applied_torque(self, force, setpoint, q, qd, qd_next, limit) -> np.ndarray:
+        """The joint torques (N m) the physics step just taken applied (``implicit_step_torque``),
+        from MuJoCo's ``actuator_force`` ``force`` at set point ``setpoint``, angle ``q`` and speed
+        ``qd`` before the step, ``qd_next`` after it, torque limit ``limit``."""
+        unclipped = self.kp * (np.asarray(setpoint) - q) - self.kd * np.asarray(qd)
+        return implicit_step_torque(force, unclipped, self.kd, qd, qd_next, limit)
 
     def setpoint(self) -> np.ndarray:
         """The PD's set point (rad) for MuJoCo's actuator: q_ref + kd / kp qd_ref."""

@@ -49,6 +49,7 @@ def test_stock_routine_stands_in_mujoco_and_agrees_with_evaluate(tmp_path, capsy
     assert summary["model"]["contact_normal_force_at_rest_n"] == pytest.approx(weight, rel=1e-3)
     for key, diff in _energy_diffs(summary["agreement"]).items():
         assert abs(diff) < TOLERANCE_PCT, key
+    _assert_like_for_like_within_one_percent(summary["agreement"])
     cop = summary["agreement"]["cop_vs_zmp"]
     assert cop["max_abs_diff_route_m"] < COP_TOLERANCE_M
     assert cop["max_abs_diff_simulated_motion_m"] < COP_TOLERANCE_M
@@ -67,13 +68,21 @@ def test_learned_routine_stands_in_mujoco_with_its_energy_as_evaluated(nao, conf
 
     result = simulate(nao, read_route_csv(LEARNED), config)
     assert result.verdict.name == "stood", result.verdict.reasons
-    diffs = _energy_diffs(result.agreement)
-    cop = result.agreement["cop_vs_zmp"]["rms_diff_route_m"]
-    missed = [f"{key} {diff:+.1f} %" for key, diff in diffs.items() if abs(diff) >= TOLERANCE_PCT]
-    if cop >= COP_TOLERANCE_M:
-        missed.append(f"CoP {cop * 1000:.1f} mm rms from evaluate's ZMP")
-    if missed:  # the spec of issue 16, not met: recorded, not hidden
-        pytest.xfail("the learned routine in MuJoCo misses issue 16's agreement: " + ", ".join(missed))
+    for key, diff in _energy_diffs(result.agreement).items():
+        assert abs(diff) < TOLERANCE_PCT, key
+    assert result.agreement["cop_vs_zmp"]["rms_diff_route_m"] < COP_TOLERANCE_M
+    _assert_like_for_like_within_one_percent(result.agreement)
+
+
+def _assert_like_for_like_within_one_percent(agreement) -> None:
+    """Both engines on the motion the joints execute (the route through the Eq. 2 motor model, which
+    our model computes without MuJoCo): MuJoCo's Eqs. 6 and 8 equal our RNEA's to 1 %."""
+    for key in ("mean_abs_power_w", "lost_energy"):
+        assert abs(agreement["motor_lag"]["mujoco_vs_motor_response_pct"][key]) < 1.0, key
+
+
+def _lag_diffs(agreement) -> dict:
+    return {k: agreement["motor_lag"]["total"][k]["diff_pct"] for k in ("mean_abs_power_w", "lost_energy")}
 
 
 @pytest.mark.slow
@@ -88,9 +97,14 @@ def test_optimal_routine_stands_in_mujoco_within_its_motors_envelope(nao, config
     diffs = _energy_diffs(result.agreement)
     cop = result.agreement["cop_vs_zmp"]["rms_diff_route_m"]
     if max(abs(d) for d in diffs.values()) >= TOLERANCE_PCT or cop >= COP_TOLERANCE_M:  # the spec, not met
-        pytest.xfail(f"the optimum rides its motors' torque-speed envelope; behind the motor model's lag MuJoCo's "
-                     f"servos need more: Eq. 6 {diffs['mean_abs_power_w']:+.1f} %, Eq. 8 {diffs['lost_energy']:+.1f} %, "
-                     f"CoP {cop * 1000:.1f} mm rms")
+        lag = _lag_diffs(result.agreement)
+        # measured, not assumed: the Eq. 2 joint lag alone (our own model, no MuJoCo) costs the optimum
+        # most of the difference, so MuJoCo cannot agree with evaluate of the route as commanded
+        assert lag["lost_energy"] > TOLERANCE_PCT
+        pytest.xfail(f"the optimum, played as a command through NAO's lagging joints (Eq. 2), is no longer "
+                     f"optimal: the lag alone costs Eq. 6 {lag['mean_abs_power_w']:+.1f} %, Eq. 8 "
+                     f"{lag['lost_energy']:+.1f} % in our model; MuJoCo: Eq. 6 {diffs['mean_abs_power_w']:+.1f} %, "
+                     f"Eq. 8 {diffs['lost_energy']:+.1f} %, CoP {cop * 1000:.1f} mm rms")
 
 
 @pytest.mark.slow

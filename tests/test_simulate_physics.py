@@ -26,7 +26,8 @@ def _block(mass, com_x, friction, half=(0.05, 0.03, 0.02)):
     m = spec.compile()
     cm = ContactModel(model=m, sole_geom=mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "sole"),
                       floor_geom=mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor"), heel_site=0, toe_site=1,
-                      foot_body=1, joint_qpos=np.array([], int), heel_x=-half[0], toe_x=half[0])
+                      foot_body=1, joint_qpos=np.array([], int), heel_x=-half[0], toe_x=half[0],
+                      rotor_inertia=np.zeros(3))
     return cm, mujoco.MjData(m)
 
 
@@ -104,3 +105,56 @@ def test_the_robot_model_carries_the_urdf_masses_inertias_and_gravity_exactly():
         assert np.allclose(data.subtree_com[cm.foot_body][[0, 2]], model.com(q), atol=1e-9)
     assert cm.model.body_mass.sum() == pytest.approx(model.total_mass, rel=1e-12)
     assert np.allclose(cm.model.jnt_range[3:], np.column_stack([model.limits.lower, model.limits.upper]))
+
+
+def _driven_hinge(kp, kd, limit_nm, inertia):
+    """One link about a hinge (no gravity, inertia ``inertia`` kg m^2 about it) driven by a PD actuator
+    (force = kp ctrl - kp q - kd qd, clipped to +-limit) as the servos are, MuJoCo's implicit integrator."""
+    spec = new_spec(1e-3, 0.0)
+    body = spec.worldbody.add_body(name="link")
+    set_inertia(body, 1.0, [0.0, 0.0, 0.0], np.diag([inertia, inertia, inertia]))
+    body.add_joint(name="h", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 1.0, 0.0])
+    spec.add_actuator(name="servo", target="h", trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                      gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+                      gainprm=[kp] + [0.0] * 9, biasprm=[0.0, -kp, -kd] + [0.0] * 7,
+                      forcelimited=mujoco.mjtLimited.mjLIMITED_TRUE, forcerange=[-limit_nm, limit_nm])
+    m = spec.compile()
+    return m, mujoco.MjData(m)
+
+
+@pytest.mark.parametrize("limit_nm", [1e3, 0.5])  # the PD's 20 N m within its limit, and clipped
+def test_the_recorded_servo_torque_is_the_one_the_implicit_step_applied(limit_nm):
+    from standup.servo import implicit_step_torque
+
+    kp, kd, inertia, ctrl, qd0 = 100.0, 5.0, 0.03, 0.3, 2.0
+    m, data = _driven_hinge(kp, kd, limit_nm, inertia)
+    data.qvel[0], data.ctrl[0] = qd0, ctrl
+    mujoco.mj_step(m, data)
+    qdd = (data.qvel[0] - qd0) / m.opt.timestep
+    unclipped = kp * ctrl - kd * qd0  # at q = 0
+    applied = implicit_step_torque(data.actuator_force[:1], [unclipped], [kd], [qd0], data.qvel[:1], [limit_nm])
+    assert applied[0] == pytest.approx(inertia * qdd, rel=1e-9)  # Newton: I qdd, the torque that acted
+    if limit_nm > abs(unclipped):  # MuJoCo's actuator_force is the PD at the starting speed: kd dt qdd more
+        assert data.actuator_force[0] - inertia * qdd == pytest.approx(kd * m.opt.timestep * qdd, rel=1e-6)
+
+
+def test_the_motor_response_the_servos_track_is_eq2_held_over_each_servo_period():
+    from scipy.signal import cont2discrete, dlsim
+
+    from standup.contact_run import commands_at, motor_response
+    from standup.route import Route
+
+    config = load_config()
+    t = np.linspace(0.0, 0.5, 51)
+    route = Route(t, np.column_stack([np.sin(3 * t), t**2, -t]))
+    response = motor_response(route, config)
+    period = config["simulate"]["servo_period_s"]
+    assert np.allclose(np.diff(response.t), period) and response.t[-1] == pytest.approx(route.duration_s)
+    commands = commands_at(route, response.t)
+    for k, joint in enumerate(("ankle", "knee", "hip")):
+        w, zeta = config["motor"][joint]["omega_s"], config["motor"][joint]["zeta"]
+        a = np.array([[0.0, 1.0], [-1 / w**2, -2 * zeta / w]])  # G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1)
+        ad, bd, cd, dd, _ = cont2discrete((a, np.array([[0.0], [1 / w**2]]), np.array([[1.0, 0.0]]), [[0.0]]),
+                                          period, method="zoh")
+        _, y, _ = dlsim((ad, bd, cd, dd, period), commands[:, k], x0=[route.q[0, k], 0.0])
+        assert np.allclose(response.q[:, k], y[:, 0], atol=1e-9)

@@ -28,7 +28,7 @@ def _record(model, n=200, heel=None, toe=None, x=None, pitch=None, end="stand", 
         t=t, base=base, q=q, qd=np.zeros((n, 3)), qdd=np.zeros((n, 3)), tau=np.zeros((n, 3)), command=q, q_ref=q,
         limit=np.ones((n, 3)), normal_force=np.ones(n), cop_x=zeros, heel_z=zeros if heel is None else heel,
         toe_z=zeros if toe is None else toe, com=np.column_stack([zeros, com_ratio * com_z]), com_cmd_z=com_z,
-        route_duration_s=float(t[-1]), stopped_early=stopped, envelope_note="", gains={})
+        route_duration_s=float(t[-1]), stopped_early=stopped, envelope_note="", gains={}, rotor_inertia=np.zeros(3))
 
 
 def _bump(n, height, at=50, width=20):
