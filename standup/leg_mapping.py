@@ -35,6 +35,7 @@ class LegMapping:
     sole_frames: dict[str, str] = field(default_factory=dict)  # side -> frame on the sole plane
     heel_x_m: float | None = None  # sole edges relative to the ankle axis (m), if given
     toe_x_m: float | None = None
+    rotor_srdf: str | None = None  # [drives] srdf: an SRDF whose <rotor_params> give the drives' rotor inertia
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ def load_mapping(path: str | Path) -> LegMapping:
     """Read and validate a mapping file; raise InputError naming the key at fault."""
     path = Path(path)
     data = read_toml(path)
-    unknown = sorted(set(data) - {"robot", "left", "right", "sole"})
+    unknown = sorted(set(data) - {"robot", "left", "right", "sole", "drives"})
     if unknown:
         raise InputError(path, f"unknown section or key '{unknown[0]}'")
     robot = data.get("robot", {})
@@ -135,9 +136,18 @@ def load_mapping(path: str | Path) -> LegMapping:
     toe = _number(path, "sole.toe_x", sole["toe_x"]) if "toe_x" in sole else None
     if heel is not None and not heel < toe:
         raise InputError(path, "'sole.heel_x' must be behind 'sole.toe_x'")
+    drives = data.get("drives", {})
+    if not isinstance(drives, dict):
+        raise InputError(path, "'drives' must be a section")
+    unknown = sorted(set(drives) - {"srdf"})
+    if unknown:
+        raise InputError(path, f"unknown key 'drives.{unknown[0]}' (expected srdf)")
+    if "srdf" in drives and not (isinstance(drives["srdf"], str) and drives["srdf"]):
+        raise InputError(path, "'drives.srdf' must be the path of an SRDF file")
     return LegMapping(
         source=str(path), robot=str(robot.get("name", path.stem)), legs=legs, forward=forward,
-        example_robot_data=robot.get("example_robot_data"), sole_frames=frames, heel_x_m=heel, toe_x_m=toe)
+        example_robot_data=robot.get("example_robot_data"), sole_frames=frames, heel_x_m=heel, toe_x_m=toe,
+        rotor_srdf=drives.get("srdf"))
 
 
 def load_posture_file(path: str | Path | None) -> PostureFile:

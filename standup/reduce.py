@@ -11,6 +11,7 @@ import pinocchio as pin
 
 from standup.exceptions import InputError
 from standup.leg_mapping import SAGITTAL_JOINTS, SIDES, LegMapping, PostureFile
+from standup.reduced_drives import rotor_inertia as drive_rotor_inertia
 from standup.urdf_check import captured_stderr, validate_urdf
 
 SEGMENTS = ("foot", "shank", "thigh", "trunk")
@@ -53,6 +54,8 @@ class ReducedRobot:
     reference_q: dict[str, float]  # full joint name -> rad held during the reduction
     full_total_mass: float  # kg, pin.computeTotalMass of the free-flyer full model
     sole_source: str  # how the sole plane and edges were found
+    rotor_inertia: np.ndarray | None = None  # (3,) kg m^2, the drives' reflected rotor inertia (both legs), if known
+    rotor_source: str = ""  # where it came from (``standup.reduced_drives``)
 
 
 @dataclass
@@ -384,6 +387,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         if not lower[i] < upper[i]:
             raise InputError(src, f"the left and right {key} ranges do not overlap")
 
+    rotor, rotor_source = drive_rotor_inertia(model, mapping)
     joint_origins = np.array([
         [0.0, 0.0, ankle_height],
         points["knee"] - points["ankle"],
@@ -394,7 +398,8 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         joint_origins=joint_origins, lower=lower, upper=upper, velocity=velocity, effort=effort,
         heel_x=heel, toe_x=toe, signs=signs, offsets=offsets,
         joint_names={s: {k: mapping.legs[s][k].name for k in SAGITTAL_JOINTS} for s in SIDES},
-        reference_q=ref_values, full_total_mass=float(pin.computeTotalMass(model)), sole_source=sole_source)
+        reference_q=ref_values, full_total_mass=float(pin.computeTotalMass(model)), sole_source=sole_source,
+        rotor_inertia=rotor, rotor_source=rotor_source)
 
 
 def _sole_height(model, data, mapping, foot_points, rot_b, src) -> tuple[float, str]:

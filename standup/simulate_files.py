@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import os
 from pathlib import Path
 
 import numpy as np
@@ -26,22 +27,47 @@ def simulation_csv_text(record, stride: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def summary_dict(model, route_path, record, verdict, agreement: dict, config: dict) -> dict:
-    """summary.json: the verdict and its measures, the agreement with our model, and how the run was set up."""
+#: How summary.json names files (no absolute paths: a results folder moves with its repository).
+PATHS_NOTE = "file paths relative to the folder of this summary.json"
+
+
+def relative_path(path, out_dir) -> str:
+    """``path`` relative to ``out_dir`` (``..`` steps as needed) when it names an existing file, so
+    that summary.json holds no machine's absolute paths; any other label (``stock``) as given."""
+    p = Path(str(path))
+    if out_dir is None or not p.is_file():
+        return str(path)
+    try:
+        return Path(os.path.relpath(p.resolve(), Path(out_dir).resolve())).as_posix()
+    except ValueError:  # another drive (Windows): no relative path exists
+        return p.name
+
+
+def summary_dict(model, route_path, record, verdict, agreement: dict, config: dict, out_dir=None) -> dict:
+    """summary.json: the verdict and its measures, the agreement with our model, and how the run was
+    set up (file paths relative to ``out_dir``, the folder summary.json is written to)."""
     return {
         "verdict": verdict.name, "stood": verdict.stood, "reasons": verdict.reasons, "measures": verdict.measures,
         "agreement": agreement,
-        "route": {"file": str(route_path), "duration_s": record.route_duration_s},
-        "model": {"urdf": str(model.urdf_path), "total_mass_kg": model.total_mass,
+        "paths": PATHS_NOTE,
+        "route": {"file": relative_path(route_path, out_dir), "duration_s": record.route_duration_s},
+        "model": {"urdf": relative_path(model.urdf_path, out_dir), "total_mass_kg": model.total_mass,
                   "sole_heel_x_m": model.heel_x, "sole_toe_x_m": model.toe_x,
                   "contact_normal_force_at_rest_n": float(record.normal_force[0]),
                   "weight_n": model.total_mass * model.gravity_m_s2},
         "servo": {**record.gains, "torque_speed_envelope": record.envelope_note,
+                  "rotor_inertia_kg_m2": _per_joint(record.rotor_inertia), "rotor_inertia_from": _rotor_source(model, config),
                   "saturated_share": _per_joint(np.mean(np.abs(record.tau) >= record.limit * (1 - 1e-9), axis=0)),
                   "min_torque_limit_nm": _per_joint(record.limit.min(axis=0))},
         "engine": _engine(),
         "simulate": dict(config["simulate"]),
     }
+
+
+def _rotor_source(model, config: dict) -> str:
+    from standup.contact_model import rotor_inertia
+
+    return rotor_inertia(model, config)[1]
 
 
 def _per_joint(values) -> dict:
@@ -108,7 +134,7 @@ def write_outputs(out: Path, model, route_path, record, verdict, agreement: dict
     sim = config["simulate"]
     stride = int(round(sim["record_dt_s"] / sim["servo_period_s"]))
     atomic_write_text(out / "simulation.csv", simulation_csv_text(record, stride))
-    summary = summary_dict(model, route_path, record, verdict, agreement, config)
+    summary = summary_dict(model, route_path, record, verdict, agreement, config, out)
     atomic_write_json(out / "summary.json", summary)
     write_figure(out / FIGURE, model, record, verdict, evaluation, zmp_sim, sim["lift_threshold_m"])
     return summary

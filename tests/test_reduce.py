@@ -226,6 +226,24 @@ def test_talos_sole_lies_at_the_urdfs_sole_link(reduced):
     assert model.model.jointPlacements[1].translation[2] == pytest.approx(-sole_offset[2], abs=1e-3)
 
 
+def test_talos_drives_rotor_inertia_is_both_legs_rotor_params_of_its_srdf(reduced):
+    """[drives] of the postures file: the SRDF's <rotor_params> (inertia x gear ratio^2, read here with
+    ElementTree, not Pinocchio), summed over the two legs' mapped joints; Romeo's SRDF gives none."""
+    import xml.etree.ElementTree as ET
+
+    from standup.leg_mapping import load_mapping
+    from standup.reduced_drives import resolve_srdf
+
+    mapping = load_mapping(shipped_mapping_path("talos"))
+    rows = {j.get("name"): j for j in ET.parse(resolve_srdf(mapping)).getroot().iter("joint") if j.get("gear_ratio")}
+    expected = [sum(float(rows[mapping.legs[side][k].name].get("mass"))
+                    * float(rows[mapping.legs[side][k].name].get("gear_ratio")) ** 2 for side in SIDES)
+                for k in JOINTS]
+    _, record = reduced("talos")
+    assert record["drives"]["rotor_inertia_kg_m2"] == pytest.approx(expected, rel=1e-12)
+    assert "drives" not in reduced("romeo")[1]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ROBOTS)
 def test_reduced_urdf_passes_check_urdf_and_standup_model(name, reduced, capsys):

@@ -45,6 +45,9 @@ def test_stock_routine_stands_in_mujoco_and_agrees_with_evaluate(tmp_path, capsy
     assert "MuJoCo: stood" in capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
     assert summary["verdict"] == "stood"
+    for given, named in ((route, summary["route"]["file"]), (SagittalModel().urdf_path, summary["model"]["urdf"])):
+        assert not Path(named).is_absolute()  # relative to summary.json's folder: no machine's paths
+        assert (out / named).resolve() == Path(given).resolve()
     weight = summary["model"]["weight_n"]
     assert summary["model"]["contact_normal_force_at_rest_n"] == pytest.approx(weight, rel=1e-3)
     for key, diff in _energy_diffs(summary["agreement"]).items():
@@ -167,23 +170,20 @@ def test_a_routine_that_stops_short_of_stand_is_reported_short(nao, tmp_path, ca
 
 
 # ------------------------------------------------------------------------------ reduced humanoids
-#: The drives' reflected rotor inertia of a reduced Talos (harmonic drives of ratio ~100; ESTIMATE,
-#: not in its URDF): NAO's default is far too small for its 20 kg m^2 joints.
-TALOS_ROTOR = "[simulate]\nrotor_inertia_kg_m2 = 0.5\n"
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("robot, overlay", [("talos", TALOS_ROTOR), ("romeo", "")])
-def test_reduced_humanoids_stand_in_mujoco_with_their_stock_routine(robot, overlay, tmp_path, capsys):
+@pytest.mark.parametrize("robot, rotor_from", [("talos", "[drives]"), ("romeo", "[simulate]")])
+def test_reduced_humanoids_stand_in_mujoco_with_their_stock_routine(robot, rotor_from, tmp_path):
+    """With the defaults: a reduced TALOS's drives' rotor inertia comes from its SRDF (through its
+    postures file, ``standup reduce``), Romeo's SRDF gives none, so it takes [simulate]'s."""
     pytest.importorskip("mujoco")
+    from standup.contact_model import rotor_inertia
     from standup.contact_simulation import simulate
 
     urdf = tmp_path / f"{robot}.urdf"
     assert main(["reduce", "--robot", robot, "--out", str(urdf)]) == 0
-    cfg_path = tmp_path / "sim.toml"
-    cfg_path.write_text(overlay)
-    config = load_config(cfg_path)
+    config = load_config()
     model = SagittalModel(urdf)
+    assert rotor_inertia(model, config)[1].startswith(rotor_from)
     result = simulate(model, stock_routine(model), config)
     assert result.verdict.name == "stood", result.verdict.reasons
     assert result.record.envelope_note.startswith("off")  # NAO's motor envelope is not theirs
