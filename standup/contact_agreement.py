@@ -40,8 +40,8 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
       integrator accelerations) plus the rotor inertia's J qdd (MuJoCo's armature,
       ``rotor_inertia_rms_nm`` says how much it is), over the whole run;
     * cop_vs_zmp: MuJoCo's centre of pressure against ``SagittalModel.zmp`` of the simulated
-      motion (whole run) and against the ZMP ``standup evaluate`` computes for the route (over
-      the route, its grid interpolated to the servo samples);
+      motion (whole run), against the ZMP ``standup evaluate`` computes for the route and for the
+      route's motor-model response (over the route, their grids interpolated to the servo samples);
     * energy: Eqs. 6-8 (``power_metrics``) over the route's duration of MuJoCo's joint torques
       like for like with ``standup evaluate``'s metrics of the route (``evaluation``: an
       ``energy.Evaluation`` of it, computed here when None): the torque the drives pass to the
@@ -80,8 +80,10 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
     total, joints = _energy_block(with_rotor, ours)
     energy_with_rotor = {"window_s": window, "torque": "actuator torque (rotor inertia included)",
                          "total": total, "joints": joints}
-    lagged = evaluate_motion(model, motion_from_route(motor_response(route, config), config, "motor response"),
-                             config).metrics
+    lagged_ev = evaluate_motion(model, motion_from_route(motor_response(route, config), config, "motor response"),
+                                config)
+    lagged = lagged_ev.metrics
+    d_cop_lag = np.abs(cop_route[both] - np.interp(t[in_route], lagged_ev.motion.t, lagged_ev.zmp)[both])
     motor_lag = {"what": "standup evaluate of the route's Eq. 2 motor-model response against evaluate of the "
                          "route (no MuJoCo): the joints' lag alone",
                  "total": {k: {"motor_response": lagged["total"][k], "evaluate": ours["total"][k],
@@ -103,7 +105,10 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
         "cop_vs_zmp": {
             "max_abs_diff_simulated_motion_m": float(d_cop_sim.max()) if d_cop_sim.size else None,
             "max_abs_diff_route_m": float(d_cop_eval.max()) if d_cop_eval.size else None,
+            "max_abs_diff_route_at_s": float(t[in_route][both][np.argmax(d_cop_eval)]) if d_cop_eval.size else None,
             "rms_diff_route_m": float(np.sqrt((d_cop_eval**2).mean())) if d_cop_eval.size else None,
+            "max_abs_diff_motor_response_m": float(d_cop_lag.max()) if d_cop_lag.size else None,
+            "rms_diff_motor_response_m": float(np.sqrt((d_cop_lag**2).mean())) if d_cop_lag.size else None,
             "samples_without_contact": int((~contact).sum()),
         },
         "energy": energy,

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Regenerate docs/simulate_nao/<run>/ (summary.json and simulation.png; simulation.csv is left out to
+# keep the repository small) with `standup simulate`, from the repository root's .venv:
+#     bash docs/simulate_nao/update.sh
+# Exit 1 of a run that does not stand (optimal_without_envelope, lean_forward) is its expected verdict.
+set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+cd "$root"
+run() {  # run NAME ROUTE
+  .venv/bin/standup simulate "$2" --out "docs/simulate_nao/$1" --force
+  local code=$?
+  if [ "$code" -gt 1 ]; then echo "simulate $1 failed (exit $code)" >&2; exit "$code"; fi
+  rm -f "docs/simulate_nao/$1/simulation.csv"
+}
+run stock stock
+run learned docs/reproduce_nao/route_4s.csv
+run optimal docs/optimal_nao/route_optimal_lost_energy.csv
+run optimal_without_envelope docs/optimal_nao/route_optimal_lost_energy_without_envelope.csv
+run lean_forward docs/simulate_nao/lean_forward_route.csv
