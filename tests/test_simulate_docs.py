@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from standup.config import load_config
+from standup.config.load import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = ("stock", "learned", "optimal", "optimal_without_envelope", "lean_forward")

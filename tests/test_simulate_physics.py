@@ -7,10 +7,18 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from standup.config import load_config  # noqa: E402
-from standup.contact_model import (ContactModel, add_floor, add_planar_base, add_sole_box,  # noqa: E402
-                                   build_contact_model, new_spec, set_inertia, sole_contact)
-from standup.model import SagittalModel  # noqa: E402
+from standup.config.load import load_config  # noqa: E402
+from standup.contact.model import (  # noqa: E402
+    ContactModel,
+    add_floor,
+    add_planar_base,
+    add_sole_box,
+    build_contact_model,
+    new_spec,
+    set_inertia,
+    sole_contact,
+)
+from standup.model.sagittal import SagittalModel  # noqa: E402
 
 G = 9.81
 
@@ -124,7 +132,7 @@ def _driven_hinge(kp, kd, limit_nm, inertia):
 
 @pytest.mark.parametrize("limit_nm", [1e3, 0.5])  # the PD's 20 N m within its limit, and clipped
 def test_the_recorded_servo_torque_is_the_one_the_implicit_step_applied(limit_nm):
-    from standup.servo import implicit_step_torque
+    from standup.contact.servo import implicit_step_torque
 
     kp, kd, inertia, ctrl, qd0 = 100.0, 5.0, 0.03, 0.3, 2.0
     m, data = _driven_hinge(kp, kd, limit_nm, inertia)
@@ -141,8 +149,8 @@ def test_the_recorded_servo_torque_is_the_one_the_implicit_step_applied(limit_nm
 def test_the_motor_response_the_servos_track_is_eq2_held_over_each_servo_period():
     from scipy.signal import cont2discrete, dlsim
 
-    from standup.contact_run import commands_at, motor_response
-    from standup.route import Route
+    from standup.contact.run import commands_at, motor_response
+    from standup.model.route import Route
 
     config = load_config()
     t = np.linspace(0.0, 0.5, 51)
