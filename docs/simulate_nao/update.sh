@@ -2,6 +2,7 @@
 # Regenerate docs/simulate_nao/<run>/ (summary.json and simulation.png; simulation.csv is left out to
 # keep the repository small) with `standup simulate`, from the repository root's .venv:
 #     bash docs/simulate_nao/update.sh
+# and the MuJoCo column of docs/reproduce_nao (reproduce_column.py).
 # Exit 1 of a run that does not stand (optimal_without_envelope, lean_forward) is its expected verdict.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -18,3 +19,4 @@ run learned docs/reproduce_nao/route_4s.csv
 run optimal docs/optimal_nao/route_optimal_lost_energy.csv
 run optimal_without_envelope docs/optimal_nao/route_optimal_lost_energy_without_envelope.csv
 run lean_forward docs/simulate_nao/lean_forward_route.csv
+.venv/bin/python docs/simulate_nao/reproduce_column.py  # the MuJoCo column of docs/reproduce_nao
