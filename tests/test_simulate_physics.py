@@ -166,3 +166,20 @@ def test_the_motor_response_the_servos_track_is_eq2_held_over_each_servo_period(
                                           period, method="zoh")
         _, y, _ = dlsim((ad, bd, cd, dd, period), commands[:, k], x0=[route.q[0, k], 0.0])
         assert np.allclose(response.q[:, k], y[:, 0], atol=1e-9)
+
+
+@pytest.mark.parametrize("share", [0.5, 1.5])
+def test_the_floors_friction_on_a_pushed_block_is_the_push_or_coulombs_limit(share):
+    from standup.contact.model import sole_tangential_force
+
+    mass, mu = 1.0, 0.6
+    cm, data = _block(mass, 0.0, friction=mu)
+    _settle(cm, data, 0.3)
+    push = share * mu * mass * G
+    forces = []
+    for _ in range(int(round(0.2 / cm.model.opt.timestep))):
+        data.qfrc_applied[0] = push
+        mujoco.mj_step(cm.model, data)  # its contacts are those of the step's start
+        forces.append(sole_tangential_force(cm, data))
+    expected = min(push, mu * mass * G)  # static: it balances the push; sliding: mu m g (time mean)
+    assert abs(np.mean(forces[len(forces) // 2:])) == pytest.approx(expected, rel=1e-2)

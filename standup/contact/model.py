@@ -194,3 +194,21 @@ def sole_contact(cm: ContactModel, data, base) -> tuple[float, float]:
     bx, bz, pitch = base
     # the sole plane point at x_world (z on the floor) in the foot frame: R(pitch)^T (p - base)
     return float(fn_sum), float(np.cos(pitch) * (x_world - bx) - np.sin(pitch) * (0.0 - bz))
+
+
+def sole_tangential_force(cm: ContactModel, data) -> float:
+    """The floor's force on the sole along the floor's x (N, the friction the foot gets), at the state
+    ``data``'s contacts were computed for; 0 without contact."""
+    mujoco = require_mujoco()
+    f6 = np.zeros(6)
+    fx = 0.0
+    pairs = {(cm.sole_geom, cm.floor_geom), (cm.floor_geom, cm.sole_geom)}
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if (c.geom1, c.geom2) not in pairs:
+            continue
+        mujoco.mj_contactForce(cm.model, data, i, f6)
+        frame = np.asarray(c.frame).reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
+        world = f6[:3] @ frame  # on geom2 from geom1; the sign does not matter for |friction|
+        fx += world[0]
+    return float(fx)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from standup.contact.model import build_contact_model, require_mujoco, sole_contact
+from standup.contact.model import build_contact_model, require_mujoco, sole_contact, sole_tangential_force
 from standup.contact.servo import Servo
 from standup.evaluate.differentiate import spline_derivatives
 from standup.io.exceptions import InputError
@@ -24,7 +24,8 @@ class SimulationRecord:
     the torque limit in force; normal_force (N,) N; cop_x (N,) centre of pressure in the foot frame
     m (nan without contact); heel_z, toe_z (N,) sole edge heights m; com (N, 2) world CoM x, z m;
     com_cmd_z (N,) the commanded posture's CoM height (foot frame) m; rotor_inertia (3,) the joints'
-    armature kg m^2 (``contact.model.rotor_inertia``)."""
+    armature kg m^2 (``contact.model.rotor_inertia``); tangential_force (N,) the floor's friction on the
+    sole along x, N (``contact.model.sole_tangential_force``)."""
 
     t: np.ndarray
     base: np.ndarray
@@ -46,6 +47,7 @@ class SimulationRecord:
     envelope_note: str
     gains: dict
     rotor_inertia: np.ndarray
+    tangential_force: np.ndarray | None = None
 
 
 def check_simulate_config(config: dict) -> None:
@@ -111,7 +113,7 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
     command = commands_at(route, t)
     com_cmd_z = np.array([model.com(c)[1] for c in command])
     rec = {k: np.full((n, 3), np.nan) for k in ("base", "q", "qd", "tau", "q_ref", "limit")}
-    rec.update({k: np.full(n, np.nan) for k in ("normal_force", "cop_x", "heel_z", "toe_z")})
+    rec.update({k: np.full(n, np.nan) for k in ("normal_force", "cop_x", "heel_z", "toe_z", "tangential_force")})
     rec["com"] = np.full((n, 2), np.nan)
     qd_next = np.full((n, 3), np.nan)
     stopped, last = False, n
@@ -127,6 +129,7 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
         rec["tau"][k] = servo.applied_torque(data.actuator_force[:3], setpoints[0], rec["q"][k], rec["qd"][k],
                                              qd_next[k], rec["limit"][k])
         rec["normal_force"][k], rec["cop_x"][k] = sole_contact(cm, data, base)
+        rec["tangential_force"][k] = sole_tangential_force(cm, data)
         rec["heel_z"][k], rec["toe_z"][k] = data.site_xpos[cm.heel_site][2], data.site_xpos[cm.toe_site][2]
         rec["com"][k] = data.subtree_com[cm.foot_body][[0, 2]]
         for setpoint in setpoints[1:]:
@@ -144,4 +147,4 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
         toe_z=rec["toe_z"][keep], com=rec["com"][keep], com_cmd_z=com_cmd_z[keep],
         route_duration_s=route.duration_s, stopped_early=stopped, envelope_note=servo.envelope_note,
         gains={"kp_nm_rad": servo.kp.tolist(), "kd_nms_rad": servo.kd.tolist()},
-        rotor_inertia=cm.rotor_inertia.copy())
+        rotor_inertia=cm.rotor_inertia.copy(), tangential_force=rec["tangential_force"][keep])

@@ -24,6 +24,17 @@ class Verdict:
         return self.name == "stood"
 
 
+def _friction_use(record, friction: float) -> float | None:
+    """Largest |friction| / (mu x normal force) over the samples with contact (1: at Coulomb's limit,
+    where a real sole slides; far below 1, a slide is the soft contact's creep); None if not recorded."""
+    if record.tangential_force is None:
+        return None
+    touch = record.normal_force > 0
+    if not touch.any():
+        return None
+    return float(np.max(np.abs(record.tangential_force[touch]) / (friction * record.normal_force[touch])))
+
+
 def judge(record, model, config: dict) -> Verdict:
     """Judge a SimulationRecord by ``[simulate]``:
 
@@ -43,6 +54,7 @@ def judge(record, model, config: dict) -> Verdict:
     com_ratio = record.com[:, 1] / record.com_cmd_z
     stand_error = np.abs(record.q[-1] - model.posture("stand"))
     m = {
+        "max_friction_use": _friction_use(record, sim["friction"]),
         "max_foot_pitch_rad": float(np.abs(record.base[:, 2]).max()),
         "min_com_height_ratio": float(com_ratio.min()),
         "max_heel_lift_m": float(heel_lift.max()),
@@ -67,7 +79,9 @@ def judge(record, model, config: dict) -> Verdict:
         at = float(record.t[np.argmax(series > sim["lift_threshold_m"])])
         reasons["tipped"] = f"the {edge} lifted {lift * 1000:.1f} mm (first above {sim['lift_threshold_m'] * 1000:g} mm at t = {at:.3f} s)"
     if m["max_flat_slide_m"] > sim["slip_threshold_m"]:
-        reasons["slipped"] = f"the flat foot slid {m['max_flat_slide_m'] * 1000:.1f} mm along the floor"
+        use = m["max_friction_use"]
+        reasons["slipped"] = (f"the flat foot slid {m['max_flat_slide_m'] * 1000:.1f} mm along the floor"
+                              + ("" if use is None else f" (friction used at most {100 * use:.2g} % of mu N)"))
     worst = int(np.argmax(stand_error))
     if stand_error[worst] > sim["stand_tolerance_rad"] and not record.stopped_early:
         reasons["short"] = (f"the routine stops short of Stand: the {model.joint_names[worst]} ends "
