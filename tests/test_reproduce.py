@@ -86,7 +86,7 @@ def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
     cfg = overlay(learn_cfg, {"checks": {"zmp_margin_m": 0.02}})
     params = {k: cfg["learning"][k] for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes")}
     passing, stood = {}, {}
-    for seed in range(6):
+    for seed in range(8):  # seeds 0..7: with the routine-averaged reward only seed 7 stands and fails
         result = learn(model, learn_cfg, seed)
         stood[seed] = result.greedy_outcome == "stood"
         passing[seed] = stood[seed] and check_route(route_4s(result.greedy_route, model, cfg), model, cfg).passed
