@@ -9,7 +9,7 @@ from standup.io.exceptions import InputError
 from standup.model.sagittal import SagittalModel
 from standup.nao.sensor_log import (
     SensorLog,
-    almemory_key,
+    channel_key,
     planar_route,
     read_sensor_log,
     write_sensor_log_csv,
@@ -79,7 +79,7 @@ def test_planar_route_of_a_log_of_a_route_is_the_route(model):
 
 def _csv(log, extra=None, drop=(), rename=None):
     cols = [c for c in log.channels if c not in drop]
-    header = ["t"] + [almemory_key(c) for c in cols] + list((extra or {}).keys())
+    header = ["t"] + [channel_key(c) for c in cols] + list((extra or {}).keys())
     if rename:
         header = [rename.get(h, h) for h in header]
     lines = [",".join(header)]
@@ -174,7 +174,7 @@ def test_a_sensor_log_writer_appends_rows_that_the_reader_reads_at_every_point(m
 
     route = stock_routine(model)
     log = SensorLog.from_planar(model, route.t, route.q, current=np.full((len(route.t), 3), 0.4))
-    headers = [almemory_key(c) for c in log.channels] + ["Device/SubDeviceList/LHipRoll/Position/Sensor/Value"]
+    headers = [channel_key(c) for c in log.channels] + ["Device/SubDeviceList/LHipRoll/Position/Sensor/Value"]
     writer = SensorLogWriter(tmp_path / "log.csv", headers)
     for i in range(5):
         writer.append(log.t[i], [log.channels[c][i] for c in log.channels] + [float("nan")])

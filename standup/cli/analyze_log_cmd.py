@@ -11,6 +11,7 @@ from standup.evaluate.energy import Motion, evaluate_motion
 from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_json, atomic_write_text, prepare_out_dir
 from standup.model.electrical import DCMotorModel, fit_torque_constant
+from standup.model.joints import JOINTS
 from standup.model.sagittal import SagittalModel
 from standup.nao.log_motion import motion_from_log
 from standup.nao.sensor_log import read_sensor_log
@@ -61,7 +62,7 @@ def run(args) -> int:
     m = measured.metrics
     m["label"] = str(args.log)
     metrics = {**m, "motor_model": {"joints": {j: {k: modelled.metrics["joints"][j][k] for k in ("mean_current_a", "electrical_power_w")}
-                                               for j in ("ankle", "knee", "hip")},
+                                               for j in JOINTS},
                                     "total": {k: modelled.metrics["total"][k] for k in ("mean_current_a", "electrical_power_w")}},
                "torque_constant_fit": fit, "urdf": str(model.urdf_path)}
     report.write_figures(out, [measured], extra_current=[("DC motor model", modelled.motion.t, modelled.current)],

@@ -11,6 +11,7 @@ import numpy as np
 from standup.config.load import CHOICES, check_option, config_to_toml, load_config
 from standup.io.exceptions import CheckFailed
 from standup.io.files import atomic_write_json, atomic_write_text, staged_out_dir
+from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
 from standup.model.sagittal import SagittalModel
 from standup.optimal.problem import stock_trajectory
@@ -49,7 +50,7 @@ def plot(path, result, stock, stock_tau) -> None:
 
     traj = result.trajectory
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    for j, name in enumerate(("ankle", "knee", "hip")):
+    for j, name in enumerate(JOINTS):
         line, = axes[0].plot(traj.t, traj.q[:, j], label=f"{name} optimal")
         axes[0].plot(stock.t, stock.q[:, j], "--", color=line.get_color(), label=f"{name} stock")
         axes[1].plot(traj.t, result.torques[:, j], color=line.get_color(), label=f"{name} optimal")

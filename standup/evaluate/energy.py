@@ -30,9 +30,9 @@ import numpy as np
 from standup.evaluate import differentiate
 from standup.io.exceptions import InputError
 from standup.model.electrical import DCMotorModel, electrical_power_w
+from standup.model.joints import JOINTS
 from standup.model.route import Route
 
-JOINTS = ("ankle", "knee", "hip")
 #: What the two electrical readings of metrics.json mean.
 ELECTRICAL_READING = ("electrical_power_w / mean_current_a: the merged joint, the sum of its motors (left and right "
                       "leg); electrical_power_per_motor_w / mean_current_per_motor_a: one of them ([electrical] "

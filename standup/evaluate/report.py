@@ -13,8 +13,8 @@ import numpy as np  # noqa: E402
 
 from standup.evaluate.paper import paper_results  # noqa: E402
 from standup.io.files import atomic_write_bytes  # noqa: E402
+from standup.model.joints import JOINTS  # noqa: E402
 
-JOINTS = ("ankle", "knee", "hip")
 #: Figure file -> title. Figs. 4-9 of the paper, and the ZMP's margin to the sole edges over time.
 FIGURES = {
     "fig4_joint_angles.png": "Joint angles (Fig. 4)",

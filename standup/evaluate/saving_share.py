@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import math
 
-from standup.evaluate.energy import JOINTS, evaluate_motion
+from standup.evaluate.energy import evaluate_motion
+from standup.model.joints import JOINTS
 
 #: Metrics that get a saving fraction (every one where less is better).
 FRACTION_KEYS = ("lost_energy", "electrical_power_w", "mean_abs_power_w", "mean_abs_torque_nm")

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from standup.io.exceptions import InputError
 from standup.io.toml_input import read_toml
+from standup.model.joints import JOINTS
 
-SAGITTAL_JOINTS = ("ankle", "knee", "hip")
 SIDES = ("left", "right")
 FORWARD_CHOICES = ("+x", "-x")
 
@@ -106,15 +106,15 @@ def load_mapping(path: str | Path) -> LegMapping:
         table = data.get(side)
         if not isinstance(table, dict):
             raise InputError(path, f"section [{side}] with ankle, knee and hip joint names is missing")
-        unknown = sorted(set(table) - set(SAGITTAL_JOINTS))
+        unknown = sorted(set(table) - set(JOINTS))
         if unknown:
             raise InputError(path, f"unknown key '{side}.{unknown[0]}' (expected ankle, knee, hip)")
         legs[side] = {}
-        for joint in SAGITTAL_JOINTS:
+        for joint in JOINTS:
             if joint not in table:
                 raise InputError(path, f"'{side}.{joint}' is missing (the {side} {joint} pitch joint's name)")
             legs[side][joint] = _mapped_joint(path, f"{side}.{joint}", table[joint])
-    for joint in SAGITTAL_JOINTS:
+    for joint in JOINTS:
         if legs["left"][joint].offset_rad != legs["right"][joint].offset_rad:
             raise InputError(path, f"'{joint}' offsets differ between the legs (the reduction needs symmetric legs)")
     sole = data.get("sole", {})
@@ -158,7 +158,7 @@ def load_posture_file(path: str | Path | None) -> PostureFile:
         table = data.get(name, {})
         if not isinstance(table, dict):
             raise InputError(path, f"'{name}' must be a section")
-        unknown = sorted(set(table) - set(SAGITTAL_JOINTS))
+        unknown = sorted(set(table) - set(JOINTS))
         if unknown:
             raise InputError(path, f"unknown key '{name}.{unknown[0]}' (expected ankle, knee, hip)")
         sagittal[name] = {k: _number(path, f"{name}.{k}", v) for k, v in table.items()}

@@ -8,6 +8,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from standup.io.exceptions import InputError
+from standup.model.joints import JOINTS
 
 ANKLE, KNEE, HIP = 0, 1, 2
 
@@ -87,7 +88,7 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
                            f"upright and the CoM at x = {target:.4f} m over the sole")
         bad = [j for j, (v, lo, hi) in enumerate(zip(q, lower, upper)) if not lo <= v <= hi]
         if bad:
-            joint = ("ankle", "knee", "hip")[bad[0]]
+            joint = JOINTS[bad[0]]
             raise InputError(source, f"{name} {joint} = {q[bad[0]]:.4f} rad is outside [{lower[bad[0]]:.4f}, {upper[bad[0]]:.4f}]")
         postures[name] = q
     return postures, notes

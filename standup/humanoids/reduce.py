@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from standup.humanoids.mapping import SAGITTAL_JOINTS, SIDES, LegMapping, PostureFile
+from standup.humanoids.mapping import SIDES, LegMapping, PostureFile
 from standup.io.exceptions import InputError
+from standup.model.joints import JOINTS
 from standup.model.urdf_check import captured_stderr, validate_urdf
 
 SEGMENTS = ("foot", "shank", "thigh", "trunk")
@@ -132,7 +133,7 @@ def check_leg_chains(urdf_path: Path, mapping: LegMapping) -> None:
     by_child = {j.child: j for j in joints.values()}
     seen: dict[str, str] = {}
     for side in SIDES:
-        names = {k: mapping.legs[side][k].name for k in SAGITTAL_JOINTS}
+        names = {k: mapping.legs[side][k].name for k in JOINTS}
         for key, name in names.items():
             if name not in joints:
                 raise InputError(urdf_path, f"mapped joint '{name}' ({side} {key}, from {mapping.source}) is not in the URDF")
@@ -254,7 +255,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
     cfg = config["reduce"]
     model, src = full.model, full.urdf_path
     check_leg_chains(src, mapping)
-    ids = {side: {k: model.getJointId(mapping.legs[side][k].name) for k in SAGITTAL_JOINTS} for side in SIDES}
+    ids = {side: {k: model.getJointId(mapping.legs[side][k].name) for k in JOINTS} for side in SIDES}
     q_ref, ref_values = reference_configuration(model, mapping, posture)
     data = model.createData()
     pin.forwardKinematics(model, data, q_ref)
@@ -264,7 +265,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
     # axes and signs
     signs: dict[str, dict[str, int]] = {s: {} for s in SIDES}
     for side in SIDES:
-        for key in SAGITTAL_JOINTS:
+        for key in JOINTS:
             jid, name = ids[side][key], mapping.legs[side][key].name
             joint = model.joints[jid]
             if joint.nq != 1:
@@ -285,7 +286,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
 
     # joint points in the body frame, and the symmetry of the legs
     points = {}
-    for key in SAGITTAL_JOINTS:
+    for key in JOINTS:
         p = {side: rot_b.T @ data.oMi[ids[side][key]].translation for side in SIDES}
         gap = np.abs(p["left"][[0, 2]] - p["right"][[0, 2]]).max()
         if gap > cfg["symmetry_tolerance_m"]:
@@ -295,7 +296,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         points[key] = np.array([mean[0], 0.0, mean[2]])
 
     # joint sets per segment
-    sub = {side: {k: set(model.subtrees[ids[side][k]]) for k in SAGITTAL_JOINTS} for side in SIDES}
+    sub = {side: {k: set(model.subtrees[ids[side][k]]) for k in JOINTS} for side in SIDES}
     if sub["left"]["hip"] & sub["right"]["hip"]:
         raise InputError(src, f"left hip '{mapping.legs['left']['hip'].name}' and right hip "
                               f"'{mapping.legs['right']['hip'].name}' share joints below them: not two legs")
@@ -365,8 +366,8 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
 
     # limits (reduced = sign * (full - offset)), both legs: intersect ranges, slowest speed, summed effort
     lower, upper, velocity, effort = (np.zeros(3) for _ in range(4))
-    offsets = {k: mapping.legs["left"][k].offset_rad for k in SAGITTAL_JOINTS}
-    for i, key in enumerate(SAGITTAL_JOINTS):
+    offsets = {k: mapping.legs["left"][k].offset_rad for k in JOINTS}
+    for i, key in enumerate(JOINTS):
         los, his, vels, effs = [], [], [], []
         for side in SIDES:
             jid, name = ids[side][key], mapping.legs[side][key].name
@@ -393,7 +394,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         name=mapping.robot, source_urdf=str(src), mapping_source=mapping.source, segments=segments,
         joint_origins=joint_origins, lower=lower, upper=upper, velocity=velocity, effort=effort,
         heel_x=heel, toe_x=toe, signs=signs, offsets=offsets,
-        joint_names={s: {k: mapping.legs[s][k].name for k in SAGITTAL_JOINTS} for s in SIDES},
+        joint_names={s: {k: mapping.legs[s][k].name for k in JOINTS} for s in SIDES},
         reference_q=ref_values, full_total_mass=float(pin.computeTotalMass(model)), sole_source=sole_source)
 
 

@@ -7,8 +7,9 @@ import re
 import numpy as np
 import pinocchio as pin
 
-from standup.humanoids.mapping import SAGITTAL_JOINTS, SIDES
+from standup.humanoids.mapping import SIDES
 from standup.humanoids.reduce import SEGMENTS, ReducedRobot
+from standup.model.joints import JOINTS
 
 PITCH_AXIS = np.array([0.0, -1.0, 0.0])
 COLORS = {"foot": (0.25, 0.25, 0.3, 1.0), "shank": (0.85, 0.85, 0.9, 1.0), "thigh": (0.85, 0.85, 0.9, 1.0),
@@ -38,7 +39,7 @@ def build_urdf(reduced: ReducedRobot):
             collisions=[y.Collision(name=f"{seg.name}_{i}", origin=o, geometry=g) for i, (o, g) in enumerate(boxes)]))
     links += [y.Link(name="heel"), y.Link(name="toe")]
     joints = []
-    for i, name in enumerate(SAGITTAL_JOINTS):
+    for i, name in enumerate(JOINTS):
         joints.append(y.Joint(
             name=name, type="revolute", parent=SEGMENTS[i], child=SEGMENTS[i + 1],
             origin=_origin(reduced.joint_origins[i]), axis=PITCH_AXIS.copy(),
@@ -84,19 +85,19 @@ def postures_text(reduced: ReducedRobot, postures: dict, notes: dict, config_red
               "#   full joint angle = offset + sign * sagittal angle, for both legs; other joints at reference_q.", ""]
     for name in ("crouch", "stand"):
         lines.append(f"[{name}]")
-        lines += [f"{j} = {float(v)!r}" for j, v in zip(SAGITTAL_JOINTS, postures[name])]
+        lines += [f"{j} = {float(v)!r}" for j, v in zip(JOINTS, postures[name])]
         lines.append("")
     lines += ["[reduction]", f"robot = {_q(reduced.name)}", f"source_urdf = {_q(reduced.source_urdf)}",
               f"mapping = {_q(reduced.mapping_source)}", f"sole = {_q(reduced.sole_source)}",
               f"full_total_mass_kg = {reduced.full_total_mass!r}",
               f"com_sole_fraction = {float(config_reduce['com_sole_fraction'])!r}", ""]
     lines.append("[reduction.offsets]")
-    lines += [f"{k} = {float(reduced.offsets[k])!r}" for k in SAGITTAL_JOINTS] + [""]
+    lines += [f"{k} = {float(reduced.offsets[k])!r}" for k in JOINTS] + [""]
     for side in SIDES:
         lines.append(f"[reduction.joints.{side}]")
-        lines += [f"{k} = {_q(reduced.joint_names[side][k])}" for k in SAGITTAL_JOINTS] + [""]
+        lines += [f"{k} = {_q(reduced.joint_names[side][k])}" for k in JOINTS] + [""]
         lines.append(f"[reduction.signs.{side}]")
-        lines += [f"{k} = {reduced.signs[side][k]}" for k in SAGITTAL_JOINTS] + [""]
+        lines += [f"{k} = {reduced.signs[side][k]}" for k in JOINTS] + [""]
     lines.append("[reduction.reference_q]")
     lines += [f"{_key(n)} = {float(v)!r}" for n, v in reduced.reference_q.items()]
     return "\n".join(lines) + "\n"

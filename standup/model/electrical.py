@@ -21,8 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from standup.io.exceptions import InputError
-
-JOINTS = ("ankle", "knee", "hip")
+from standup.model.joints import JOINTS
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ import numpy as np
 from scipy.linalg import expm
 
 from standup.io.exceptions import InputError
+from standup.model.joints import JOINTS
 
-JOINTS = ("ankle", "knee", "hip")
 MIN_STEP_S, MAX_STEP_S = 1e-3, 50e-3
 
 

@@ -8,9 +8,9 @@ import numpy as np
 
 from standup.io.exceptions import InputError
 from standup.io.toml_input import read_toml
+from standup.model.joints import JOINTS
 
 REQUIRED = ("crouch", "stand")
-JOINTS = ("ankle", "knee", "hip")
 
 
 def postures_path(urdf_path: str | Path) -> Path:

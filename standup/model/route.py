@@ -11,8 +11,9 @@ from standup.config.load import input_limits
 from standup.io.csv_input import read_csv_rows
 from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_text
+from standup.model.joints import JOINTS
 
-HEADER = ("t", "ankle", "knee", "hip")
+HEADER = ("t", *JOINTS)
 
 
 @dataclass

@@ -10,8 +10,9 @@ import numpy as np
 import pinocchio as pin
 
 from standup.io.exceptions import InputError
+from standup.model.joints import JOINTS
 from standup.model.postures import load_postures
-from standup.model.urdf_check import JOINT_NAMES, captured_stderr, check_sagittal_urdf
+from standup.model.urdf_check import captured_stderr, check_sagittal_urdf
 
 
 def bundled_urdf() -> Path:
@@ -36,7 +37,7 @@ class SagittalModel:
     frame, whose origin lies on the sole below the ankle (x forward, z up).
     """
 
-    joint_names = JOINT_NAMES
+    joint_names = JOINTS
 
     def __init__(self, urdf_path: str | Path | None = None):
         self.urdf_path = Path(urdf_path) if urdf_path is not None else bundled_urdf()
@@ -51,8 +52,8 @@ class SagittalModel:
         except (RuntimeError, ValueError) as exc:
             raise InputError(self.urdf_path, f"Pinocchio cannot load it ({str(exc).splitlines()[0]})") from None
         names = tuple(self.model.names[1:])
-        if names != JOINT_NAMES:
-            raise InputError(self.urdf_path, f"joints load in the order {names}, expected {JOINT_NAMES}")
+        if names != JOINTS:
+            raise InputError(self.urdf_path, f"joints load in the order {names}, expected {JOINTS}")
         self.data = self.model.createData()
         self.ff_data = self.ff_model.createData()
         m = self.model

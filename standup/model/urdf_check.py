@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from standup.io.exceptions import InputError
+from standup.model.joints import JOINTS
 
-JOINT_NAMES = ("ankle", "knee", "hip")
 EDGE_FRAMES = ("heel", "toe")
 PITCH_AXIS = np.array([0.0, -1.0, 0.0])
 _TOL = 1e-9
@@ -236,10 +236,10 @@ def check_sagittal_urdf(path: str | Path) -> ChainLayout:
     root = validate_urdf(path)
     joints = {j.get("name"): j for j in root.findall("joint")}
     moving = [n for n, j in joints.items() if j.get("type") not in ("fixed",)]
-    extra = sorted(set(moving) - set(JOINT_NAMES))
+    extra = sorted(set(moving) - set(JOINTS))
     if extra:
         raise InputError(path, f"not a 3-joint sagittal chain: unexpected moving joint '{extra[0]}'")
-    for name in JOINT_NAMES:
+    for name in JOINTS:
         if name not in joints:
             raise InputError(path, f"not a 3-joint sagittal chain: joint '{name}' is missing")
     children = {j.find("child").get("link"): j for j in joints.values() if j.find("child") is not None}
@@ -248,7 +248,7 @@ def check_sagittal_urdf(path: str | Path) -> ChainLayout:
     if len(roots) != 1:
         raise InputError(path, f"expected one root link (the foot), found {roots}")
     chain = [roots[0]]
-    for name in JOINT_NAMES:
+    for name in JOINTS:
         j = joints[name]
         if j.get("type") != "revolute":
             raise InputError(path, f"joint '{name}' must be revolute, not {j.get('type')}")

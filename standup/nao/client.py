@@ -14,15 +14,13 @@ import numpy as np
 from standup.io.exceptions import CheckFailed, InputError
 from standup.model.route import Route
 from standup.nao import export as naoqi_export
+from standup.nao import joints as naoqi_joints
+from standup.nao.almemory import DCM_TIME_KEY, LOGGED_QUANTITIES, QUANTITY_PATH, almemory_key, parse_almemory_key
 from standup.nao.sensor_log import SensorLog
 
 _ADDRESS = re.compile(r"^tcp://(?P<host>[A-Za-z0-9._-]+|\[[0-9A-Fa-f:]+\]):(?P<port>[0-9]{1,5})$")
-SIDES = ("L", "R")
 #: Joints recorded by --record: the commanded ones and RHipYawPitch (which follows LHipYawPitch).
-RECORDED_JOINTS = naoqi_export.COMMANDED_JOINTS[:6] + ("RHipYawPitch",) + naoqi_export.COMMANDED_JOINTS[6:]
-PITCH = ("AnklePitch", "KneePitch", "HipPitch")
-SUFFIX = {"position": "Position/Sensor/Value", "current": "ElectricCurrent/Sensor/Value",
-          "command": "Position/Actuator/Value"}
+RECORDED_JOINTS = naoqi_joints.LEG_DEVICES
 
 
 def parse_robot_address(text: str, option: str = "--robot", allow_any_port: bool = False) -> str:
@@ -35,18 +33,10 @@ def parse_robot_address(text: str, option: str = "--robot", allow_any_port: bool
     return text
 
 
-def almemory_key(joint: str, quantity: str) -> str:
-    return f"Device/SubDeviceList/{joint}/{SUFFIX[quantity]}"
-
-
-#: NAO's DCM time (ms): the robot-side time of the sensor values read with it.
-DCM_TIME_KEY = "DCM/Time"
-
-
 def record_keys() -> list[str]:
     """ALMemory keys sampled by --record: the DCM time, then position, current and command of every
     recorded joint."""
-    return [DCM_TIME_KEY] + [almemory_key(j, q) for j in RECORDED_JOINTS for q in ("position", "current", "command")]
+    return [DCM_TIME_KEY] + [almemory_key(j, q) for j in RECORDED_JOINTS for q in LOGGED_QUANTITIES]
 
 
 @dataclass
@@ -199,7 +189,7 @@ class LogStream:
         self.keys = list(keys)
         self.time_index = self.keys.index(DCM_TIME_KEY) if DCM_TIME_KEY in self.keys else None
         self.value_index = [i for i in range(len(self.keys)) if i != self.time_index]
-        self.command_index = [i for i, k in enumerate(self.keys) if k.endswith(SUFFIX["command"])]
+        self.command_index = [i for i, k in enumerate(self.keys) if k.endswith(QUANTITY_PATH["command"])]
         self.writer = writer
         self.t: list[float] = []
         self.dropped = 0
@@ -267,9 +257,8 @@ def recording_to_log(rec: Recording) -> tuple[SensorLog, int]:
     dropped = len(rec.t) - len(t)
     channels, extra = {}, {}
     for i, key in enumerate(keys):
-        joint = key.split("/")[2]
-        quantity = next(q for q, s in SUFFIX.items() if key.endswith(s))
-        if joint[:1] in SIDES and joint[1:] in PITCH:
+        joint, quantity = parse_almemory_key(key)
+        if joint[:1] in naoqi_joints.SIDES and joint[1:] in naoqi_joints.PITCH_JOINTS:
             channels[f"{joint}_{quantity}"] = values[:, i]
         else:
             extra[key] = values[:, i]

@@ -9,13 +9,9 @@ import numpy as np
 from standup.model.route import Route
 from standup.nao import joints as naoqi_joints
 
-SIDES = ("L", "R")
 #: The joints commanded, in this order. NAO's RHipYawPitch shares one motor with LHipYawPitch and
 #: follows it, so only LHipYawPitch is commanded.
-COMMANDED_JOINTS = ("LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll",
-                    "RHipRoll", "RHipPitch", "RKneePitch", "RAnklePitch", "RAnkleRoll")
-#: The six leg pitch joints that carry the planar route.
-PITCH_JOINTS = tuple(s + j for s in SIDES for j in ("HipPitch", "KneePitch", "AnklePitch"))
+COMMANDED_JOINTS = tuple(j for j in naoqi_joints.LEG_DEVICES if j != "RHipYawPitch")
 FORMAT = "standup-naoqi-angleInterpolation/1"
 #: NAOqi's posture names for the model's postures.
 NAOQI_POSTURE = {"crouch": "Crouch", "stand": "Stand"}

@@ -21,8 +21,7 @@ from scipy.optimize import least_squares
 from scipy.signal import lfilter
 
 from standup.io.exceptions import InputError
-
-JOINTS = ("ankle", "knee", "hip")
+from standup.model.joints import JOINTS
 
 
 def simulate(omega_s: float, zeta: float, t_fine: np.ndarray, u_fine: np.ndarray, y0: float) -> np.ndarray:

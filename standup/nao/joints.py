@@ -36,6 +36,8 @@ PITCH_JOINTS = ("AnklePitch", "KneePitch", "HipPitch")
 SIDES = ("L", "R")
 #: NAO's six leg joints per side, ALMemory order.
 LEG_JOINTS = ("HipYawPitch", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+#: NAO's twelve leg joints (ALMemory device names), the left leg's then the right's.
+LEG_DEVICES = tuple(s + j for s in SIDES for j in LEG_JOINTS)
 
 
 def _naoqi(model, name: str) -> dict:

@@ -52,30 +52,22 @@ from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_text, csv_number
 from standup.model.route import Route
 from standup.nao import joints as naoqi_joints
+from standup.nao.almemory import DCM_TIME_KEY, DEVICE_PREFIX, LOGGED_QUANTITIES, almemory_key, parse_almemory_key
+from standup.nao.joints import LEG_DEVICES, PITCH_JOINTS, SIDES
 
-PITCH_JOINTS = naoqi_joints.PITCH_JOINTS
-SIDES = naoqi_joints.SIDES
-QUANTITIES = ("position", "current", "command")
-#: ALMemory path (below Device/SubDeviceList/<joint>/) of each logged quantity.
-ALMEMORY_SUFFIX = {
-    "position": "Position/Sensor/Value",
-    "current": "ElectricCurrent/Sensor/Value",
-    "command": "Position/Actuator/Value",
-}
-ALMEMORY_PREFIX = "Device/SubDeviceList/"
 #: NAO's joints (ALMemory device names); HipYawPitch appears as LHipYawPitch / RHipYawPitch.
 NAO_JOINTS = frozenset(
     ["HeadYaw", "HeadPitch"]
-    + [s + j for s in SIDES for j in ("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw", "Hand",
-                                      "HipYawPitch", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")])
+    + [s + j for s in SIDES for j in ("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll", "WristYaw", "Hand")]
+    + list(LEG_DEVICES))
 #: Other ALMemory devices whose keys a log may carry (passed over).
 NAO_OTHER_DEVICES = frozenset(
     ["InertialSensor", "Battery", "LFoot", "RFoot", "US", "ChestBoard", "Head", "Platform", "Face", "Ears",
      "LHand", "RHand", "Back", "Motion", "Leds"])
 #: ALMemory keys outside Device/SubDeviceList that a log may carry (passed over).
-OTHER_ALMEMORY_KEYS = frozenset(["DCM/Time"])
+OTHER_ALMEMORY_KEYS = frozenset([DCM_TIME_KEY])
 _SHORT = re.compile(r"^(?P<joint>[A-Za-z]+)_(?P<quantity>[a-z]+)$")
-_ALMEMORY = re.compile(r"^Device/SubDeviceList/(?P<device>[A-Za-z]+)/(?P<rest>[A-Za-z0-9]+(?:/[A-Za-z0-9]+)*)$")
+_ALMEMORY = re.compile(rf"^{re.escape(DEVICE_PREFIX)}(?P<device>[A-Za-z]+)/[A-Za-z0-9]+(?:/[A-Za-z0-9]+)*$")
 
 
 def channel_name(side: str, joint: str, quantity: str) -> str:
@@ -83,10 +75,9 @@ def channel_name(side: str, joint: str, quantity: str) -> str:
     return f"{side}{joint}_{quantity}"
 
 
-def almemory_key(short: str) -> str:
-    """ALMemory key of a short channel name."""
-    joint, quantity = short.rsplit("_", 1)
-    return f"{ALMEMORY_PREFIX}{joint}/{ALMEMORY_SUFFIX[quantity]}"
+def channel_key(short: str) -> str:
+    """ALMemory key of a short channel name (``LKneePitch_current``)."""
+    return almemory_key(*short.rsplit("_", 1))
 
 
 def _required(quantity: str) -> list[str]:
@@ -159,16 +150,14 @@ def classify_column(header: str) -> tuple[str, str | None]:
         return "extra", None
     m = _ALMEMORY.match(header)
     if m:
-        device, rest = m["device"], m["rest"]
+        device, parsed = m["device"], parse_almemory_key(header)
         if device in NAO_JOINTS:
-            for quantity, suffix in ALMEMORY_SUFFIX.items():
-                if rest == suffix:
-                    short = f"{device}_{quantity}"
-                    return ("channel", short) if _is_pitch(device) else ("extra", None)
+            if parsed is not None and parsed[1] in LOGGED_QUANTITIES:
+                return ("channel", f"{device}_{parsed[1]}") if _is_pitch(device) else ("extra", None)
             return "extra", None
         return ("extra", None) if device in NAO_OTHER_DEVICES else ("unknown", None)
     m = _SHORT.match(header)
-    if m and m["joint"] in NAO_JOINTS and m["quantity"] in QUANTITIES:
+    if m and m["joint"] in NAO_JOINTS and m["quantity"] in LOGGED_QUANTITIES:
         return ("channel", header) if _is_pitch(m["joint"]) else ("extra", None)
     return "unknown", None
 
@@ -252,7 +241,7 @@ def sensor_log_to_csv_text(log: SensorLog, names: str = "almemory") -> str:
     missing = [c for c in _required("position") if c not in log.channels]
     if missing:
         raise ValueError(f"log lacks {', '.join(missing)}")
-    order = [channel_name(s, j, q) for j in PITCH_JOINTS for s in SIDES for q in QUANTITIES]
+    order = [channel_name(s, j, q) for j in PITCH_JOINTS for s in SIDES for q in LOGGED_QUANTITIES]
     cols = [c for c in order if c in log.channels]
     unknown = set(log.channels) - set(cols)
     if unknown:
@@ -260,7 +249,7 @@ def sensor_log_to_csv_text(log: SensorLog, names: str = "almemory") -> str:
     for key in log.extra:
         if classify_column(key)[0] != "extra":
             raise ValueError(f"extra column {key!r} is not a passed-over ALMemory key")
-    header = ["t"] + [almemory_key(c) if names == "almemory" else c for c in cols] + list(log.extra)
+    header = ["t"] + [channel_key(c) if names == "almemory" else c for c in cols] + list(log.extra)
     values = np.column_stack([log.t] + [log.channels[c] for c in cols] + [log.extra[k] for k in log.extra])
     lines = [",".join(header)]
     lines += [",".join(csv_number(x) for x in row) for row in values]
@@ -308,7 +297,7 @@ class SensorLogWriter:
         if unknown:
             raise ValueError(f"not a sensor log column: {unknown[0]}")
         rank = {channel_name(s, j, q): n for n, (j, s, q) in
-                enumerate((j, s, q) for j in PITCH_JOINTS for s in SIDES for q in QUANTITIES)}
+                enumerate((j, s, q) for j in PITCH_JOINTS for s in SIDES for q in LOGGED_QUANTITIES)}
         self.order = sorted(range(len(headers)), key=lambda i: (0, rank[kinds[i][1]]) if kinds[i][0] == "channel"
                             else (1, i))
         self.rows = 0

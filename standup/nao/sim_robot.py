@@ -19,11 +19,10 @@ from scipy.linalg import expm
 
 from standup.model.motor import JointMotor
 from standup.nao import joints as naoqi_joints
+from standup.nao.almemory import DCM_TIME_KEY, almemory_key, parse_almemory_key
 
-SIDES = ("L", "R")
-LEG_JOINTS = ("HipYawPitch", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
 #: NAO's leg joints, the ones this robot simulates (ALMemory device names).
-JOINTS = tuple(s + j for s in SIDES for j in LEG_JOINTS)
+JOINTS = naoqi_joints.LEG_DEVICES
 #: Which motor model ([motor.<joint>]) drives each NAO leg joint: the pitch joints their planar
 #: joint's; HipYawPitch and HipRoll the hip's, AnkleRoll the ankle's (the paper identified only
 #: the three pitch motors).
@@ -31,17 +30,6 @@ MOTOR_OF = {"HipYawPitch": "hip", "HipRoll": "hip", "HipPitch": "hip", "KneePitc
             "AnklePitch": "ankle", "AnkleRoll": "ankle"}
 #: Joint groups that ALMotion accepts in place of names.
 GROUPS = {"Body": JOINTS, "Legs": JOINTS, "LLeg": JOINTS[:6], "RLeg": JOINTS[6:], "Joints": JOINTS}
-PREFIX = "Device/SubDeviceList/"
-#: NAO's DCM time (ms since the robot started); here the simulated time of the values served.
-DCM_TIME_KEY = "DCM/Time"
-KEY_SUFFIX = {"Position/Sensor/Value": "position", "Position/Actuator/Value": "command",
-              "ElectricCurrent/Sensor/Value": "current", "Stiffness/Actuator/Value": "stiffness"}
-
-
-def almemory_key(joint: str, quantity: str) -> str:
-    """ALMemory key of a joint's quantity ('position', 'command', 'current')."""
-    suffix = {v: k for k, v in KEY_SUFFIX.items()}[quantity]
-    return f"{PREFIX}{joint}/{suffix}"
 
 
 def nao_posture(model, name: str) -> dict[str, float]:
@@ -245,7 +233,7 @@ class SimulatedNao:
         """Planar (q, v, a) of the sagittal model from one leg's pitch joints (``side`` 'L' or
         'R'; None: both legs averaged). HipPitch -> planar hip by ``naoqi_joints`` (affine in the
         angles between Crouch and Stand), so speed and acceleration map through its slope."""
-        sides = SIDES if side is None else (side,)
+        sides = naoqi_joints.SIDES if side is None else (side,)
 
         def leg(arr):
             return np.array([np.mean([arr[JOINTS.index(s + j)] for s in sides]) for j in ("AnklePitch", "KneePitch", "HipPitch")])
@@ -263,7 +251,7 @@ class SimulatedNao:
         ``motors_per_joint`` motors), the other joints from zero load torque; the motor's own
         joint speed gives the no-load part."""
         per_joint = np.zeros(len(JOINTS))
-        for side in SIDES:
+        for side in naoqi_joints.SIDES:
             tau = self.model.rnea(*self.planar_state(side))
             for p, joint in enumerate(("AnklePitch", "KneePitch", "HipPitch")):
                 per_joint[JOINTS.index(side + joint)] = tau[p]
@@ -437,13 +425,11 @@ class ALMemory:
 
     @staticmethod
     def _parse(key: str) -> tuple[str, str]:
-        if key == DCM_TIME_KEY:
+        if key == DCM_TIME_KEY:  # here the simulated time of the values served
             return "", "time"
-        if isinstance(key, str) and key.startswith(PREFIX):
-            rest = key[len(PREFIX):]
-            joint, _, suffix = rest.partition("/")
-            if joint in JOINTS and suffix in KEY_SUFFIX:
-                return joint, KEY_SUFFIX[suffix]
+        parsed = parse_almemory_key(key)
+        if parsed is not None and parsed[0] in JOINTS:
+            return parsed
         raise RuntimeError(f"ALMemory (simulated): no key '{key}'")
 
     def getData(self, key):

@@ -10,6 +10,7 @@ from standup.io.exceptions import InputError
 from standup.model.electrical import DCMotorModel
 from standup.optimal.problem import StandUpProblem
 
+
 @dataclass
 class ElectricalObjective:
     """Mean electrical input power V * sum_j I_j with the DC motor model of ``standup.model.electrical``

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from standup.model.envelope import TorqueSpeedEnvelope
+from standup.model.joints import JOINTS
 from standup.model.route import Route
 from standup.optimal.constraints import CONSTRAINTS
 from standup.optimal.problem import SPLINE_DEGREE
@@ -23,17 +24,16 @@ def route_usage(route: Route, model, config: dict, efficiency: float | None = No
 def summarize(result: OptimalResult, model, stock_tau, config: dict | None = None, **extra) -> dict:
     """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid;
     with ``config``, also the route's torque-speed usage (as sent, at the configured efficiency and at 1)."""
-    joints = ("ankle", "knee", "hip")
     problem, traj = result.problem, result.trajectory
 
     def per_joint(values):
-        d = {j: float(v) for j, v in zip(joints, values)}
+        d = {j: float(v) for j, v in zip(JOINTS, values)}
         d["total"] = float(np.sum(values))
         return d
 
     if config is not None:
         def peak(usage):
-            d = {j: float(v) for j, v in zip(joints, usage.max(axis=0))}
+            d = {j: float(v) for j, v in zip(JOINTS, usage.max(axis=0))}
             d["total"] = float(usage.max())  # the worst joint (a usage does not add up)
             return d
 

@@ -13,9 +13,9 @@ from standup.evaluate.comparison import stock_motion, write_comparison
 from standup.evaluate.energy import motion_from_route
 from standup.evaluate.paper import paper_results
 from standup.io.files import atomic_write_json, atomic_write_text
+from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
 
-JOINTS = ("ankle", "knee", "hip")
 GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
 #: Sections that only shape the evaluation, not a learning run: left out of what the protocol
 #: fingerprints, so changing them reuses the finished runs. ([electrical] is not among them: the
