@@ -100,3 +100,48 @@ def test_step_outside_1_to_50_ms_is_refused():
         JointMotor(*PAPER["ankle"]).discretize(0.1)
     with pytest.raises(InputError):
         JointMotor(*PAPER["ankle"]).discretize(1e-4)
+
+
+def hold_response_by_ode(w, zeta, dt, x0, u0, rate):
+    """Independent reference: scipy's integration of Eq. 2 over one step for the command u0 + rate t."""
+    from scipy.integrate import solve_ivp
+
+    def f(t, y):
+        return [y[1], (u0 + rate * t - y[0] - 2 * zeta * w * y[1]) / w**2]
+
+    return solve_ivp(f, (0, dt), x0, method="Radau", rtol=1e-12, atol=1e-14).y[:, -1]
+
+
+@pytest.mark.parametrize("joint", sorted(PAPER))
+def test_a_held_and_a_ramping_command_step_like_the_ode(joint):
+    w, zeta = PAPER[joint]
+    dt, x0 = 0.01, np.array([0.2, -1.5])
+    models = motor_model(dt)
+    angle, velocity = np.full(3, x0[0]), np.full(3, x0[1])
+    for start, command in ((None, 0.7), (0.4, 0.7)):
+        q, v, acc = models.step(angle, velocity, np.full(3, command), None if start is None else np.full(3, start))
+        reference = hold_response_by_ode(w, zeta, dt, x0, command if start is None else start,
+                                         0.0 if start is None else (command - start) / dt)
+        j = list(models.motors).index(joint)
+        assert q[j] == pytest.approx(reference[0], abs=1e-9) and v[j] == pytest.approx(reference[1], abs=1e-7)
+        assert acc[j] == pytest.approx((command - q[j] - 2 * zeta * w * v[j]) / w**2, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("hold", ["ramp", "step"])
+def test_the_compiled_simulator_steps_its_motors_as_motor_model_step(hold):
+    """The kernel's numba twin of the motor step gives MotorModel.step's angles, velocities and accelerations."""
+    from standup.config.load import overlay
+    from standup.model.sagittal import SagittalModel
+    from standup.sim.step import StandUpSim, action_index
+
+    config = overlay(load_config(), {"sim": {"command_hold": hold}})
+    sim = StandUpSim(SagittalModel(), config)
+    before = sim.reset()
+    for action in (action_index(+1, -1), action_index(+1, -1), action_index(-1, +1)):
+        q0, v0, start = sim.x[0:3].copy(), sim.x[3:6].copy(), before.command_q.copy()
+        after = sim.step(action)
+        q, v, acc = sim.motor.step(q0, v0, after.command_q, start if hold == "ramp" else None)
+        np.testing.assert_allclose(after.q, q, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(after.v, v, rtol=0, atol=1e-11)
+        np.testing.assert_allclose(after.a, acc, rtol=1e-12, atol=1e-9)
+        before = after

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import io
 from pathlib import Path
 
@@ -10,7 +9,7 @@ import numpy as np
 
 from standup.config.load import CHOICES, check_option, config_to_toml, load_config
 from standup.io.exceptions import CheckFailed
-from standup.io.files import atomic_write_json, atomic_write_text, staged_out_dir
+from standup.io.files import atomic_write_json, atomic_write_text, csv_text, staged_out_dir
 from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
 from standup.model.sagittal import SagittalModel
@@ -33,12 +32,9 @@ def add_parser(sub) -> None:
 
 def convergence_csv(iterations: list[dict]) -> str:
     """The solver's per-iteration log as CSV text."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["iteration", "cost", "constraint_violation", "dual_infeasibility"])
-    for it in iterations:
-        writer.writerow([it["iteration"], repr(it["cost"]), repr(it["constraint_violation"]), repr(it["dual_infeasibility"])])
-    return buf.getvalue()
+    return csv_text(["iteration", "cost", "constraint_violation", "dual_infeasibility"],
+                    ([it["iteration"], repr(it["cost"]), repr(it["constraint_violation"]), repr(it["dual_infeasibility"])]
+                     for it in iterations))
 
 
 def plot(path, result, stock, stock_tau) -> None:

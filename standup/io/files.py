@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import csv
 import fcntl
+import io
 import json
 import os
 import shutil
@@ -96,6 +98,15 @@ def csv_number(x) -> str:
 
     x = float(x)
     return repr(x) if math.isfinite(x) else ""
+
+
+def csv_text(header, rows) -> str:
+    """CSV text (LF line ends, the csv module's quoting) of a header and rows of cells."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(rows)
+    return buf.getvalue()
 
 
 def _json_default(obj):

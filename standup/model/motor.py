@@ -1,4 +1,4 @@
-"""The identified second-order joint motor model, discretized exactly (zero-order hold)."""
+"""The identified second-order joint motor model (Eq. 2) and its exact discrete step, for every command hold."""
 
 from __future__ import annotations
 
@@ -34,21 +34,41 @@ class JointMotor:
         """Poles of G(s) in rad/s."""
         return np.roots([self.omega_s**2, 2 * self.omega_s * self.zeta, 1.0])
 
+    def hold_matrices(self, dt_s: float, degree: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """(Phi (2, 2), Gamma (2, degree + 1)) of the exact step x(t + dt_s) = Phi x(t) + Gamma (u, u', ..., u^(degree))(t)
+        for a command that is a polynomial of ``degree`` over the step (0: held, zero-order hold; 1: a ramp,
+        first-order hold; 3: a cubic), x = (angle rad, velocity rad/s), from the matrix exponential of the
+        system augmented with the command's derivatives."""
+        a, b = self.state_matrices()
+        n = 3 + degree
+        m = np.zeros((n, n))
+        m[:2, :2], m[:2, 2] = a, b
+        for k in range(degree):
+            m[2 + k, 3 + k] = 1.0
+        e = expm(m * dt_s)
+        return e[:2, :2], e[:2, 2:]
+
     def discretize(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """Exact zero-order-hold discretization: x[k+1] = Ad x[k] + Bd u[k], via the matrix exponential."""
+        """Exact zero-order-hold discretization: x[k+1] = Ad x[k] + Bd u[k] for a control step ``dt_s`` (s)."""
         if not (MIN_STEP_S - 1e-15 <= dt_s <= MAX_STEP_S + 1e-15):
             raise InputError("motor", f"step {dt_s} s outside {MIN_STEP_S}..{MAX_STEP_S} s")
+        ad, gamma = self.hold_matrices(dt_s)
+        return ad, gamma[:, 0]
+
+    def ramp_column(self, dt_s: float) -> np.ndarray:
+        """B1 (2,) of x[k+1] = Ad x[k] + Bd u0 + B1 r for a command u0 + r t ramping over the step (r in rad/s)."""
+        return self.hold_matrices(dt_s, 1)[1][:, 1]
+
+    def acceleration(self, angle, velocity, command):
+        """Eq. 2's angular acceleration (rad/s^2) at an angle (rad), velocity (rad/s) and command (rad)."""
         a, b = self.state_matrices()
-        m = np.zeros((3, 3))
-        m[:2, :2], m[:2, 2] = a, b
-        e = expm(m * dt_s)
-        return e[:2, :2], e[:2, 2]
+        return a[1, 0] * angle + a[1, 1] * velocity + b[1] * command
 
 
 class MotorModel:
-    """The three joint motors (ankle, knee, hip) at one control step.
-
-    ``respond`` maps a commanded angle sequence to the joints' angle, velocity and acceleration.
+    """The three joint motors (ankle, knee, hip) at one control step ``dt_s`` (s): the one discrete step of
+    Eq. 2 (``step``, the command held or ramping over the step) that the simulator's compiled kernel, the
+    contact simulation's servo and ``respond`` use.
     """
 
     def __init__(self, motors: dict[str, JointMotor], dt_s: float):
@@ -59,6 +79,7 @@ class MotorModel:
         self.bd = np.array([m[1] for m in mats])  # (3, 2)
         self.a_cont = np.array([motors[j].state_matrices()[0] for j in JOINTS])
         self.b_cont = np.array([motors[j].state_matrices()[1] for j in JOINTS])
+        self.b1 = np.array([motors[j].ramp_column(self.dt_s) for j in JOINTS])  # (3, 2) ramp columns
 
     @classmethod
     def from_config(cls, config: dict, dt_s: float) -> "MotorModel":
@@ -66,12 +87,16 @@ class MotorModel:
         section = config["motor"]
         return cls({j: JointMotor(section[j]["omega_s"], section[j]["zeta"]) for j in JOINTS}, dt_s)
 
-    def step(self, angle, velocity, command):
-        """One step for all joints: returns (angle, velocity, acceleration) after ``dt_s`` with
-        ``command`` (rad) held. Acceleration is the model's at the new sample, same command."""
+    def step(self, angle, velocity, command, start=None):
+        """One step for all joints: returns (angle, velocity, acceleration) after ``dt_s`` with ``command``
+        (rad) held, or, with ``start`` (rad), ramping from ``start`` to ``command`` over the step.
+        Acceleration is the model's at the new sample, at ``command``."""
         x = np.stack([np.asarray(angle, float), np.asarray(velocity, float)], axis=-1)  # (3, 2)
         u = np.asarray(command, float)
-        x_new = np.einsum("jik,jk->ji", self.ad, x) + self.bd * u[:, None]
+        held = u if start is None else np.asarray(start, float)
+        x_new = np.einsum("jik,jk->ji", self.ad, x) + self.bd * held[:, None]
+        if start is not None:
+            x_new = x_new + self.b1 * ((u - held) / self.dt_s)[:, None]
         acc = np.einsum("jk,jk->j", self.a_cont[:, 1, :], x_new) + self.b_cont[:, 1] * u
         return x_new[:, 0], x_new[:, 1], acc
 

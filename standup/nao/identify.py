@@ -6,7 +6,8 @@ command, starting at rest at the first measured angle, and ``scipy.optimize.leas
 minimises the simulation error over (log w, log zeta), started from the best point of a coarse
 grid. The command between log samples is the shape-preserving cubic (PCHIP) through the logged
 commands, evaluated on a fine uniform grid (``[identify] substeps`` per median log step), over
-which the model is integrated exactly for a piecewise-linear input (modal form, first-order hold).
+which the model is integrated exactly for a piecewise-linear input (the motor model's ramp step,
+``standup.model.motor.JointMotor.hold_matrices``, run as a linear filter).
 After a gap in the log (a step longer than ``gap_factor`` x the median) the command is unknown,
 so the samples within ``gap_settle_s`` after it, while the model forgets it, are not fitted.
 """
@@ -22,30 +23,23 @@ from scipy.signal import lfilter
 
 from standup.io.exceptions import InputError
 from standup.model.joints import JOINTS
+from standup.model.motor import JointMotor
 
 
 def simulate(omega_s: float, zeta: float, t_fine: np.ndarray, u_fine: np.ndarray, y0: float) -> np.ndarray:
     """Angle response (rad) of G(s) on a uniform grid ``t_fine`` to the input ``u_fine`` taken as
     linear between grid points (exact first-order-hold solution), starting at rest at ``y0``."""
     h = float(t_fine[1] - t_fine[0])
-    if abs(zeta - 1.0) < 1e-6:  # repeated pole: nudge (the response is continuous in zeta)
-        zeta = 1.0 + 1e-6
-    root = np.sqrt(complex(zeta * zeta - 1.0))
-    lam = np.array([(-zeta + root) / omega_s, (-zeta - root) / omega_s])
-    # x = (y, y'), x' = A x + b u with b = (0, 1/w^2); modal form x = sum_i v_i z_i, v_i = (1, lam_i).
-    # Solve for c: b = sum_i v_i c_i  ->  c_1 + c_2 = 0, lam_1 c_1 + lam_2 c_2 = 1/w^2.
-    c1 = 1.0 / (omega_s**2 * (lam[0] - lam[1]))
-    c = np.array([c1, -c1])
-    e = np.exp(lam * h)
-    phi1 = (e - 1.0) / lam
-    phi2 = (e - 1.0 - lam * h) / (lam * lam * h)
+    phi, gamma = JointMotor(omega_s, zeta).hold_matrices(h, 1)
     du = u_fine - y0  # work about the rest point
+    # x[k+1] = phi x[k] + gamma_0 du[k] + gamma_1 (du[k+1] - du[k]) / h: the angle is the sum of two
+    # linear filters, of du[k] and of du[k+1], each the transfer function (1, 0) (z I - phi)^-1 b
+    # = (b_0 z + phi_01 b_1 - phi_11 b_0) / (z^2 - trace(phi) z + det(phi)) (y[k] uses the inputs before k)
+    den = [1.0, -np.trace(phi), np.linalg.det(phi)]
     y = np.zeros(len(t_fine))
-    for i in range(2):
-        # z[k+1] = e z[k] + c (phi1 u[k] + phi2 (u[k+1] - u[k])) = e z[k] + c ((phi1 - phi2) u[k] + phi2 u[k+1])
-        drive = c[i] * ((phi1[i] - phi2[i]) * du[:-1] + phi2[i] * du[1:])
-        z = lfilter([1.0], [1.0, -e[i]], drive.astype(complex))
-        y[1:] += z.real
+    for b, drive in ((gamma[:, 0] - gamma[:, 1] / h, du[:-1]), (gamma[:, 1] / h, du[1:])):
+        num = [0.0, b[0], phi[0, 1] * b[1] - phi[1, 1] * b[0]]
+        y += lfilter(num, den, np.append(drive, 0.0))
     return y0 + y
 
 

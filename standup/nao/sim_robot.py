@@ -15,7 +15,6 @@ import time
 
 import numpy as np
 from scipy.interpolate import PchipInterpolator
-from scipy.linalg import expm
 
 from standup.model.motor import JointMotor
 from standup.nao import joints as naoqi_joints
@@ -42,10 +41,10 @@ class SimulatedNao:
     """The leg joints of a NAO and their motors, stepped in real time.
 
     ``step_s``: motor model step. The command between keyframes is a piecewise cubic (PCHIP), and
-    each step integrates the motor exactly for that cubic (no command staircase): the response is
-    the particular solution of G(s) for the cubic plus the free response, which decays with the
-    exact state transition ``expm(A step_s)``. Steps are split at keyframe times. The acceleration
-    is the motor equation's at the step's end, consistent with its angle and speed. ``clock``: a
+    each step integrates the motor exactly for that cubic (no command staircase), with the motor
+    model's exact step for a cubic command (``JointMotor.hold_matrices(dt, 3)``). Steps are split at
+    keyframe times. The acceleration is the motor equation's at the step's end, consistent with its
+    angle and speed. ``clock``: a
     monotonic time source in s. Sensor noise (``[sim_robot] position_noise_rad``,
     ``current_noise_a``) is Gaussian, from ``noise_seed``. ``dc_motor``: a
     ``standup.model.electrical.DCMotorModel`` whose ``motor_current(joint torque, joint speed)`` gives
@@ -62,19 +61,9 @@ class SimulatedNao:
         self.current_noise_a = c["current_noise_a"]
         self.rng = np.random.default_rng(c["noise_seed"])
         motors = config["motor"]
-        joint_motors = [JointMotor(motors[MOTOR_OF[j[1:]]]["omega_s"], motors[MOTOR_OF[j[1:]]]["zeta"]) for j in JOINTS]
-        self.a_cont = np.array([m.state_matrices()[0] for m in joint_motors])  # (12, 2, 2)
-        self.ad = np.array([m.discretize(self.step_s)[0] for m in joint_motors])  # expm(A step_s)
-        w = np.array([m.omega_s for m in joint_motors])
-        z = np.array([m.zeta for m in joint_motors])
-        self.w2 = w**2
-        self.two_zeta_w = 2.0 * z * w
-        # 1 / (w^2 s^2 + 2 zeta w s + 1) = sum_k b_k s^k: a cubic command u has the particular
-        # response sum_{k<=3} b_k u^(k).
-        b = [np.ones_like(w), -self.two_zeta_w]
-        for _ in range(2):
-            b.append(-(self.two_zeta_w * b[-1] + self.w2 * b[-2]))
-        self.series = np.array(b)  # (4, 12)
+        self.joint_motors = [JointMotor(motors[MOTOR_OF[j[1:]]]["omega_s"], motors[MOTOR_OF[j[1:]]]["zeta"])
+                             for j in JOINTS]
+        self.step_hold = self._hold(self.step_s)
         start = nao_posture(model, c["initial_posture"])
         self.q = np.array([start[j] for j in JOINTS])
         self.v = np.zeros(len(JOINTS))
@@ -134,30 +123,27 @@ class SimulatedNao:
                 out[0, idx] = polys[0](end)
         return out
 
-    def _particular(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Angle and speed of the particular response to the cubic with derivatives ``d`` (4, 12)."""
-        b = self.series
-        return (b * d).sum(axis=0), (b[:3] * d[1:]).sum(axis=0)
+    def _hold(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(Phi (12, 2, 2), Gamma (12, 2, 4)) of every joint's exact step of ``dt`` (s) for a cubic command."""
+        by_motor = {m: m.hold_matrices(dt, 3) for m in set(self.joint_motors)}
+        return (np.array([by_motor[m][0] for m in self.joint_motors]),
+                np.array([by_motor[m][1] for m in self.joint_motors]))
 
-    def _integrate(self, t_start: float, t_end: float, transition: np.ndarray) -> None:
+    def _integrate(self, t_start: float, t_end: float) -> None:
         """Advance the motors exactly from ``t_start`` to ``t_end`` within one cubic piece."""
         mid = 0.5 * (t_start + t_end)
         d0 = self._command_derivatives(t_start, piece_at=mid)
-        d1 = self._command_derivatives(t_end, piece_at=mid)
-        p0, pv0 = self._particular(d0)
-        p1, pv1 = self._particular(d1)
-        e = np.einsum("jik,jk->ji", transition, np.stack([self.q - p0, self.v - pv0], axis=-1))
+        u1 = self._command_derivatives(t_end, piece_at=mid)[0]
+        dt = t_end - t_start
+        phi, gamma = self.step_hold if abs(dt - self.step_s) < 1e-12 else self._hold(dt)
+        x = np.einsum("jik,jk->ji", phi, np.stack([self.q, self.v], axis=-1)) + np.einsum("jik,kj->ji", gamma, d0)
         stiff = self.stiffness > 0
-        q_new, v_new = e[:, 0] + p1, e[:, 1] + pv1
-        u1 = d1[0]
         # A limp joint does not follow: it stays where it is and its command follows it.
-        self.q = np.where(stiff, q_new, self.q)
-        self.v = np.where(stiff, v_new, 0.0)
-        self.acc = np.where(stiff, (u1 - self.q - self.two_zeta_w * self.v) / self.w2, 0.0)
+        self.q = np.where(stiff, x[:, 0], self.q)
+        self.v = np.where(stiff, x[:, 1], 0.0)
+        acc = np.array([m.acceleration(q, v, u) for m, q, v, u in zip(self.joint_motors, self.q, self.v, u1)])
+        self.acc = np.where(stiff, acc, 0.0)
         self.command = np.where(stiff, u1, self.q)
-
-    def _transition(self, dt: float) -> np.ndarray:
-        return self.ad if abs(dt - self.step_s) < 1e-12 else expm(self.a_cont * dt)
 
     def advance(self, now: float | None = None) -> None:
         """Step the motors up to ``now`` (default: the clock), in steps of ``step_s``."""
@@ -171,10 +157,10 @@ class SimulatedNao:
                     inside = grid[(grid > t_start - t0 + 1e-9) & (grid < t_end - t0 - 1e-9)]
                     knots = list(inside + t0)
                 if not knots:
-                    self._integrate(t_start, t_end, self.ad)
+                    self._integrate(t_start, t_end)
                 else:
                     for a, b in zip([t_start] + knots, knots + [t_end]):
-                        self._integrate(a, b, self._transition(b - a))
+                        self._integrate(a, b)
                 self.sim_time = t_end
                 if self._trajectory is not None and self.sim_time >= self._trajectory[0] + self._trajectory[1] - 1e-9:
                     self.command = np.where(self.stiffness > 0, self._command_at(self.sim_time), self.q)

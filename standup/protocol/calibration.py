@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import copy
-import csv
-import io
 import json
 import os
 import shutil
@@ -17,7 +15,7 @@ from typing import Any, Callable
 
 from standup.config.load import config_to_toml
 from standup.io.exceptions import InputError
-from standup.io.files import atomic_write_json, atomic_write_text
+from standup.io.files import atomic_write_json, atomic_write_text, csv_text
 from standup.model.postures import postures_path
 from standup.protocol.backends import make_backend
 from standup.protocol.grid import PARAMETERS, Grid, check_param_value
@@ -194,12 +192,8 @@ def rank_sets(grid: Grid, records: list[dict], runs: int) -> list[dict]:
 
 
 def _csv_text(columns, rows) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([repr(v) if isinstance(v, float) else v for v in row])
-    return buf.getvalue()
+    """CSV text with every float written as its repr (read back exactly)."""
+    return csv_text(columns, ([repr(v) if isinstance(v, float) else v for v in row] for row in rows))
 
 
 def calibration_csv_text(records: list[dict]) -> str:

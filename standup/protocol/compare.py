@@ -13,15 +13,13 @@ energy optimum (``standup optimal``) is evaluated the same way as a reference ro
 
 from __future__ import annotations
 
-import csv
-import io
 import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from standup.config.load import config_to_toml
-from standup.io.files import atomic_write_json, atomic_write_text
+from standup.io.files import atomic_write_json, atomic_write_text, csv_text
 from standup.model.route import write_route_csv
 from standup.protocol.compare_learners import LEARNERS, get_learner
 from standup.protocol.compare_stats import mean_interval, wilson_interval
@@ -233,13 +231,9 @@ def table_rows(table: dict) -> list[dict]:
 
 
 def _csv(columns, rows) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow(["" if row[c] is None else (";".join(row[c]) if isinstance(row[c], list) else row[c])
-                         for c in columns])
-    return buf.getvalue()
+    """CSV text of dict rows: a missing value empty, a list joined with ';'."""
+    return csv_text(columns, (["" if row[c] is None else (";".join(row[c]) if isinstance(row[c], list) else row[c])
+                               for c in columns] for row in rows))
 
 
 def table_csv_text(table: dict) -> str:

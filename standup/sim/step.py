@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.linalg import expm
 
 from standup.io.exceptions import InputError
 from standup.model import kernel
@@ -162,22 +161,14 @@ def sim_params(model, config: dict) -> np.ndarray:
     return s
 
 
-def ramp_matrix(a_cont: np.ndarray, b_cont: np.ndarray, dt_s: float) -> np.ndarray:
-    """B1 (2,) of x(dt) = Ad x + Bd u0 + B1 r for a command u(t) = u0 + r t over one step: the
-    exact response to a ramp, from the matrix exponential of the system augmented with (u, r)."""
-    m = np.zeros((4, 4))
-    m[:2, :2], m[:2, 2], m[2, 3] = a_cont, b_cont, 1.0
-    return expm(m * dt_s)[:2, 3]
-
-
 def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
-    """(3, N_MOTOR) rows of the exact ZOH matrices ``motor.ad``, ``motor.bd``, the continuous
-    acceleration row (to evaluate the acceleration at a sample) and, for ``command_hold="ramp"``,
-    the exact ramp-input column B1 (zero for "step": the command is held as a staircase)."""
+    """(3, N_MOTOR) rows of ``MotorModel.step``'s matrices for the compiled kernel: the exact ZOH
+    ``motor.ad``, ``motor.bd``, the continuous acceleration row (to evaluate the acceleration at a sample)
+    and, for ``command_hold="ramp"``, the exact ramp-input column ``motor.b1`` (zero for "step": the
+    command is held as a staircase)."""
     m = np.zeros((3, N_MOTOR))
     if command_hold == "ramp":
-        for j in range(3):
-            m[j, M_B10:M_B11 + 1] = ramp_matrix(motor.a_cont[j], motor.b_cont[j], motor.dt_s)
+        m[:, M_B10], m[:, M_B11] = motor.b1[:, 0], motor.b1[:, 1]
     m[:, M_AD00], m[:, M_AD01] = motor.ad[:, 0, 0], motor.ad[:, 0, 1]
     m[:, M_AD10], m[:, M_AD11] = motor.ad[:, 1, 0], motor.ad[:, 1, 1]
     m[:, M_BD0], m[:, M_BD1] = motor.bd[:, 0], motor.bd[:, 1]
