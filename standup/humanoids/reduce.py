@@ -250,19 +250,68 @@ def _segment_points(full: FullRobot, data: pin.Data, joint_sets: dict[str, set[i
 
 
 # ----------------------------------------------------------------------------------- reduction
+@dataclass
+class ReferencePose:
+    """The full robot at the reference posture: its kinematics, and the mapped leg joints' ids."""
+
+    full: FullRobot
+    mapping: LegMapping
+    q_ref: np.ndarray  # the full configuration held during the reduction
+    ref_values: dict[str, float]  # full joint name -> rad
+    data: pin.Data  # forward kinematics and frames at q_ref
+    ids: dict[str, dict[str, int]]  # side -> sagittal joint -> Pinocchio joint id
+    rot_b: np.ndarray  # (3, 3) body -> root rotation (``FORWARD_ROTATION``)
+
+    @property
+    def model(self) -> pin.Model:
+        return self.full.model
+
+    @property
+    def src(self) -> Path:
+        return self.full.urdf_path
+
+
 def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, config: dict) -> ReducedRobot:
     """Lump the full robot into foot, shank, thigh and trunk (both legs merged) at the reference posture."""
     cfg = config["reduce"]
-    model, src = full.model, full.urdf_path
-    check_leg_chains(src, mapping)
+    pose = pose_at_reference(full, mapping, posture)
+    signs = joint_signs(pose, cfg)
+    points = joint_points(pose, cfg)
+    sides_sets, trunk_set = segment_joint_sets(pose)
+    sole_z, heel, toe, sole_source = sole_and_edges(pose, sides_sets, points)
+    segments = lumped_segments(pose, sides_sets, trunk_set, points, sole_z)
+    add_viewer_boxes(pose, segments, sides_sets, trunk_set, points, heel, toe, cfg)
+    offsets = {k: mapping.legs["left"][k].offset_rad for k in JOINTS}
+    lower, upper, velocity, effort = reduced_limits(pose, signs, offsets)
+    joint_origins = np.array([
+        [0.0, 0.0, points["ankle"][2] - sole_z],
+        points["knee"] - points["ankle"],
+        points["hip"] - points["knee"],
+    ])
+    return ReducedRobot(
+        name=mapping.robot, source_urdf=str(full.urdf_path), mapping_source=mapping.source, segments=segments,
+        joint_origins=joint_origins, lower=lower, upper=upper, velocity=velocity, effort=effort,
+        heel_x=heel, toe_x=toe, signs=signs, offsets=offsets,
+        joint_names={s: {k: mapping.legs[s][k].name for k in JOINTS} for s in SIDES},
+        reference_q=pose.ref_values, full_total_mass=float(pin.computeTotalMass(full.model)), sole_source=sole_source)
+
+
+def pose_at_reference(full: FullRobot, mapping: LegMapping, posture: PostureFile) -> ReferencePose:
+    """Check the mapped leg chains and pose the full robot at the reference posture."""
+    model = full.model
+    check_leg_chains(full.urdf_path, mapping)
     ids = {side: {k: model.getJointId(mapping.legs[side][k].name) for k in JOINTS} for side in SIDES}
     q_ref, ref_values = reference_configuration(model, mapping, posture)
     data = model.createData()
     pin.forwardKinematics(model, data, q_ref)
     pin.updateFramePlacements(model, data)
-    rot_b = FORWARD_ROTATION[mapping.forward]  # body -> root
+    return ReferencePose(full, mapping, q_ref, ref_values, data, ids, FORWARD_ROTATION[mapping.forward])
 
-    # axes and signs
+
+def joint_signs(pose: ReferencePose, cfg: dict) -> dict[str, dict[str, int]]:
+    """side -> sagittal joint -> +1/-1: each mapped joint must be a revolute joint about the lateral (pitch)
+    axis (within ``[reduce] axis_tolerance_rad``); its sign is that axis' direction, checked against the mapping's."""
+    model, data, ids, mapping, rot_b, src = pose.model, pose.data, pose.ids, pose.mapping, pose.rot_b, pose.src
     signs: dict[str, dict[str, int]] = {s: {} for s in SIDES}
     for side in SIDES:
         for key in JOINTS:
@@ -270,7 +319,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
             joint = model.joints[jid]
             if joint.nq != 1:
                 raise InputError(src, f"mapped joint '{name}' must be a 1-dof revolute joint")
-            local = _local_axis(model, jid, q_ref)
+            local = _local_axis(model, jid, pose.q_ref)
             if np.linalg.norm(local[:3]) > 1e-12 or np.linalg.norm(local[3:]) < 0.5:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) is not revolute")
             axis_b = rot_b.T @ (data.oMi[jid].rotation @ local[3:])
@@ -283,23 +332,33 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
                 raise InputError(mapping.source, f"'{side}.{key}.sign' = {given} contradicts joint '{name}''s axis "
                                                  f"(the geometry gives {derived})")
             signs[side][key] = derived
+    return signs
 
-    # joint points in the body frame, and the symmetry of the legs
+
+def joint_points(pose: ReferencePose, cfg: dict) -> dict[str, np.ndarray]:
+    """Sagittal joint -> (3,) m, its point in the body frame (y = 0), the mean of the two legs, which must
+    agree in the sagittal plane within ``[reduce] symmetry_tolerance_m``."""
+    data, ids, mapping, rot_b = pose.data, pose.ids, pose.mapping, pose.rot_b
     points = {}
     for key in JOINTS:
         p = {side: rot_b.T @ data.oMi[ids[side][key]].translation for side in SIDES}
         gap = np.abs(p["left"][[0, 2]] - p["right"][[0, 2]]).max()
         if gap > cfg["symmetry_tolerance_m"]:
-            raise InputError(src, f"left and right {key} joints ('{mapping.legs['left'][key].name}', "
-                                  f"'{mapping.legs['right'][key].name}') differ by {gap:.3g} m in the sagittal plane")
+            raise InputError(pose.src, f"left and right {key} joints ('{mapping.legs['left'][key].name}', "
+                                       f"'{mapping.legs['right'][key].name}') differ by {gap:.3g} m in the sagittal "
+                                       "plane")
         mean = 0.5 * (p["left"] + p["right"])
         points[key] = np.array([mean[0], 0.0, mean[2]])
+    return points
 
-    # joint sets per segment
+
+def segment_joint_sets(pose: ReferencePose) -> tuple[dict[tuple[str, str], set[int]], set[int]]:
+    """The full robot's joints of each leg segment ((segment, side) -> joint ids) and of the trunk (the rest)."""
+    model, ids, mapping = pose.model, pose.ids, pose.mapping
     sub = {side: {k: set(model.subtrees[ids[side][k]]) for k in JOINTS} for side in SIDES}
     if sub["left"]["hip"] & sub["right"]["hip"]:
-        raise InputError(src, f"left hip '{mapping.legs['left']['hip'].name}' and right hip "
-                              f"'{mapping.legs['right']['hip'].name}' share joints below them: not two legs")
+        raise InputError(pose.src, f"left hip '{mapping.legs['left']['hip'].name}' and right hip "
+                                   f"'{mapping.legs['right']['hip'].name}' share joints below them: not two legs")
     sides_sets = {}
     for side in SIDES:
         s = sub[side]
@@ -307,11 +366,15 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         sides_sets[("shank", side)] = s["knee"] - s["ankle"]
         sides_sets[("thigh", side)] = s["hip"] - s["knee"]
     legs = sub["left"]["hip"] | sub["right"]["hip"]
-    trunk_set = set(range(1, model.njoints)) - legs
+    return sides_sets, set(range(1, model.njoints)) - legs
 
-    # sole plane and edges
-    foot_points = _segment_points(full, data, {side: sides_sets[("foot", side)] for side in SIDES}, rot_b)
-    sole_z, sole_source = _sole_height(model, data, mapping, foot_points, rot_b, src)
+
+def sole_and_edges(pose: ReferencePose, sides_sets: dict, points: dict) -> tuple[float, float, float, str]:
+    """(sole z in the body frame m, heel x m, toe x m relative to the ankle, how they were found): from the
+    mapping's sole frames and edges, else from the feet's geometry; the sole must lie below the ankle axis."""
+    full, mapping, rot_b, src = pose.full, pose.mapping, pose.rot_b, pose.src
+    foot_points = _segment_points(full, pose.data, {side: sides_sets[("foot", side)] for side in SIDES}, rot_b)
+    sole_z, sole_source = _sole_height(full.model, pose.data, mapping, foot_points, rot_b, src)
     if mapping.heel_x_m is not None:
         heel, toe = mapping.heel_x_m, mapping.toe_x_m
         sole_source += "; edges from the mapping file"
@@ -325,13 +388,19 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
     ankle_height = points["ankle"][2] - sole_z
     if not ankle_height > 0:
         raise InputError(src, f"the sole lies {-ankle_height:.3g} m above the ankle axis: wrong sole frame or geometry")
+    return sole_z, heel, toe, sole_source
 
-    # lumped inertias
+
+def lumped_segments(pose: ReferencePose, sides_sets: dict, trunk_set: set[int], points: dict,
+                    sole_z: float) -> list[Segment]:
+    """Foot, shank, thigh and trunk, each the summed spatial inertia of its joints' bodies (both legs),
+    in a frame at its joint (the foot's on the sole below the ankle), with the lateral parts dropped."""
+    model, data = pose.model, pose.data
     origins = {
         "foot": np.array([points["ankle"][0], 0.0, sole_z]), "shank": points["ankle"],
         "thigh": points["knee"], "trunk": points["hip"],
     }
-    body_from_root = pin.SE3(rot_b.T, np.zeros(3))
+    body_from_root = pin.SE3(pose.rot_b.T, np.zeros(3))
     segments = []
     for name in SEGMENTS:
         joints = trunk_set if name == "trunk" else sides_sets[(name, "left")] | sides_sets[(name, "right")]
@@ -340,17 +409,23 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
             total += body_from_root.act(data.oMi[jid].act(model.inertias[jid]))
         local = pin.SE3(np.eye(3), -origins[name]).act(total)
         if not local.mass > 0:
-            raise InputError(src, f"the {name} segment has no mass: check the mapping")
+            raise InputError(pose.src, f"the {name} segment has no mass: check the mapping")
         com = np.array(local.lever)
         inertia = np.array(local.inertia)
         com[1] = 0.0
         inertia[0, 1] = inertia[1, 0] = inertia[1, 2] = inertia[2, 1] = 0.0
         segments.append(Segment(name, float(local.mass), com, inertia, origins[name]))
+    return segments
 
-    # viewer boxes
+
+def add_viewer_boxes(pose: ReferencePose, segments: list[Segment], sides_sets: dict, trunk_set: set[int],
+                     points: dict, heel: float, toe: float, cfg: dict) -> None:
+    """Give each segment its viewer boxes (m, in its frame): the bounds of its geometry per leg, else a thin
+    box along its joints (``[reduce] fallback_half_width_m``); the feet span the sole from heel to toe."""
+    data, ids, rot_b = pose.data, pose.ids, pose.rot_b
     groups = {f"{n}_{s}": sides_sets[(n, s)] for n in ("foot", "shank", "thigh") for s in SIDES}
     groups["trunk"] = trunk_set
-    pts = _segment_points(full, data, groups, rot_b)
+    pts = _segment_points(pose.full, data, groups, rot_b)
     for seg in segments:
         keys = ["trunk"] if seg.name == "trunk" else [f"{seg.name}_{s}" for s in SIDES]
         for key in keys:
@@ -364,9 +439,12 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
                 lo[0], hi[0], lo[2] = heel, toe, 0.0
             seg.boxes.append((0.5 * (lo + hi), np.maximum(hi - lo, 1e-4)))
 
-    # limits (reduced = sign * (full - offset)), both legs: intersect ranges, slowest speed, summed effort
+
+def reduced_limits(pose: ReferencePose, signs: dict, offsets: dict) -> tuple[np.ndarray, ...]:
+    """(lower rad, upper rad, velocity rad/s, effort N m) (3,) each of the reduced joints (reduced = sign *
+    (full - offset)), both legs: the ranges intersected, the slower speed, the efforts summed."""
+    model, ids, mapping, src = pose.model, pose.ids, pose.mapping, pose.src
     lower, upper, velocity, effort = (np.zeros(3) for _ in range(4))
-    offsets = {k: mapping.legs["left"][k].offset_rad for k in JOINTS}
     for i, key in enumerate(JOINTS):
         los, his, vels, effs = [], [], [], []
         for side in SIDES:
@@ -384,18 +462,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         lower[i], upper[i], velocity[i], effort[i] = max(los), min(his), min(vels), sum(effs)
         if not lower[i] < upper[i]:
             raise InputError(src, f"the left and right {key} ranges do not overlap")
-
-    joint_origins = np.array([
-        [0.0, 0.0, ankle_height],
-        points["knee"] - points["ankle"],
-        points["hip"] - points["knee"],
-    ])
-    return ReducedRobot(
-        name=mapping.robot, source_urdf=str(src), mapping_source=mapping.source, segments=segments,
-        joint_origins=joint_origins, lower=lower, upper=upper, velocity=velocity, effort=effort,
-        heel_x=heel, toe_x=toe, signs=signs, offsets=offsets,
-        joint_names={s: {k: mapping.legs[s][k].name for k in JOINTS} for s in SIDES},
-        reference_q=ref_values, full_total_mass=float(pin.computeTotalMass(model)), sole_source=sole_source)
+    return lower, upper, velocity, effort
 
 
 def _sole_height(model, data, mapping, foot_points, rot_b, src) -> tuple[float, str]:
