@@ -7,11 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from standup.io.exceptions import InputError
+from standup.model.joints import LINKS
 
 #: The pip extra that installs MuJoCo (pyproject.toml).
 MUJOCO_EXTRA = "pip install 'standup[mujoco]'"
-BASE_JOINTS = ("base_x", "base_z", "base_pitch")
-LINK_BODIES = ("foot", "shank", "thigh", "trunk")
 
 
 def require_mujoco():
@@ -116,7 +115,7 @@ def build_contact_model(model, config: dict) -> ContactModel:
     sim = config["simulate"]
     spec = new_spec(sim["timestep_s"], model.gravity_m_s2)
     add_floor(spec, sim["friction"])
-    foot = spec.worldbody.add_body(name=LINK_BODIES[0])
+    foot = spec.worldbody.add_body(name=LINKS[0])
     add_planar_base(foot)
     set_inertia(foot, *model.link_inertia(0))
     add_sole_box(foot, model.heel_x, model.toe_x, sim["sole_box_height_m"], sim["sole_box_width_m"], sim["friction"],
@@ -128,7 +127,7 @@ def build_contact_model(model, config: dict) -> ContactModel:
         placement = ff.jointPlacements[jid]
         if not np.allclose(placement.rotation, np.eye(3), atol=1e-9):
             raise InputError(model.urdf_path, f"joint '{name}' origin rotates its frame; the contact model needs rpy 0")
-        body = parent.add_body(name=LINK_BODIES[k + 1], pos=[float(c) for c in placement.translation])
+        body = parent.add_body(name=LINKS[k + 1], pos=[float(c) for c in placement.translation])
         set_inertia(body, *model.link_inertia(k + 1))
         body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[float(c) for c in _joint_axis(ff.joints[jid])],
                        range=[float(model.limits.lower[k]), float(model.limits.upper[k])],
@@ -145,7 +144,7 @@ def build_contact_model(model, config: dict) -> ContactModel:
         floor_geom=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
         heel_site=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_SITE, "heel"),
         toe_site=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_SITE, "toe"),
-        foot_body=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, LINK_BODIES[0]),
+        foot_body=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, LINKS[0]),
         joint_qpos=np.array([compiled.jnt_qposadr[mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_JOINT, n)]
                              for n in model.joint_names]),
         heel_x=float(model.heel_x), toe_x=float(model.toe_x))

@@ -38,8 +38,6 @@ ELECTRICAL_READING = ("electrical_power_w / mean_current_a: the merged joint, th
                       "leg); electrical_power_per_motor_w / mean_current_per_motor_a: one of them ([electrical] "
                       "motors_per_joint share the torque evenly), the reading of the paper's Table 1 (one motor per "
                       "joint); totals sum the three joints")
-JOINT_KEYS = ("mean_abs_power_w", "power_std_w", "lost_energy", "mean_abs_torque_nm", "mean_current_a",
-              "electrical_power_w", "mean_current_per_motor_a", "electrical_power_per_motor_w")
 
 
 @dataclass

@@ -11,10 +11,9 @@ import pinocchio as pin
 
 from standup.humanoids.mapping import SIDES, LegMapping, PostureFile
 from standup.io.exceptions import InputError
-from standup.model.joints import JOINTS
+from standup.model.joints import JOINTS, LINKS
 from standup.model.urdf_check import captured_stderr, validate_urdf
 
-SEGMENTS = ("foot", "shank", "thigh", "trunk")
 #: Rotation taking the sagittal body frame (x forward, y left, z up) to the robot's root frame.
 FORWARD_ROTATION = {"+x": np.eye(3), "-x": np.diag([-1.0, -1.0, 1.0])}
 #: Collada files authored Y-up are turned Z-up the way ROS viewers do (+90 deg about x).
@@ -402,7 +401,7 @@ def lumped_segments(pose: ReferencePose, sides_sets: dict, trunk_set: set[int], 
     }
     body_from_root = pin.SE3(pose.rot_b.T, np.zeros(3))
     segments = []
-    for name in SEGMENTS:
+    for name in LINKS:
         joints = trunk_set if name == "trunk" else sides_sets[(name, "left")] | sides_sets[(name, "right")]
         total = pin.Inertia.Zero()
         for jid in joints:

@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 
 from standup.humanoids.mapping import SIDES
-from standup.humanoids.reduce import SEGMENTS, ReducedRobot
-from standup.model.joints import JOINTS
+from standup.humanoids.reduce import ReducedRobot
+from standup.model.joints import JOINTS, LINKS
 
 PITCH_AXIS = np.array([0.0, -1.0, 0.0])
 COLORS = {"foot": (0.25, 0.25, 0.3, 1.0), "shank": (0.85, 0.85, 0.9, 1.0), "thigh": (0.85, 0.85, 0.9, 1.0),
@@ -41,7 +41,7 @@ def build_urdf(reduced: ReducedRobot):
     joints = []
     for i, name in enumerate(JOINTS):
         joints.append(y.Joint(
-            name=name, type="revolute", parent=SEGMENTS[i], child=SEGMENTS[i + 1],
+            name=name, type="revolute", parent=LINKS[i], child=LINKS[i + 1],
             origin=_origin(reduced.joint_origins[i]), axis=PITCH_AXIS.copy(),
             limit=y.Limit(effort=float(reduced.effort[i]), velocity=float(reduced.velocity[i]),
                           lower=float(reduced.lower[i]), upper=float(reduced.upper[i]))))

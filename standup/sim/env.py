@@ -26,7 +26,6 @@ from standup.sim.step import N_ACTIONS, StandUpSim
 
 #: Names ``robot=`` accepts besides a URDF path.
 BUNDLED_ROBOTS = {"nao": bundled_urdf}
-REWARD_TERMS = ("fail", "stand", "torque", "timeout")
 
 
 def resolve_robot(robot) -> Path:
