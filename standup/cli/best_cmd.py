@@ -1,5 +1,4 @@
-"""``standup best``: learn N times with the calibrated parameters and keep the run with the highest reward
-(by default the highest whose 4 s routine passes ``standup check``, the selection of ``reproduce``)."""
+"""``standup best``: learn N times with the calibrated parameters and keep the best run (reward, check)."""
 
 from __future__ import annotations
 

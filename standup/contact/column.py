@@ -1,5 +1,4 @@
-"""The MuJoCo column of ``standup reproduce``: each routine's contact-simulation verdict and its Eq. 6-8
-figures from MuJoCo's actuator torques beside ``standup evaluate``'s (stock, learned, optimal)."""
+"""The MuJoCo column of ``standup reproduce``: each routine's contact-simulation verdict and Eq. 6-8 figures."""
 
 from __future__ import annotations
 

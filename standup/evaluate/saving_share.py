@@ -1,5 +1,4 @@
-"""The optimum as the third column of a comparison: the share of the possible saving that a routine
-achieves, (baseline - routine) / (baseline - optimal), per joint and in total."""
+"""The share of the possible saving a routine achieves: (baseline - routine) / (baseline - optimal)."""
 
 from __future__ import annotations
 

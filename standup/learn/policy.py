@@ -1,5 +1,4 @@
-"""A learned Q table reloaded as a greedy policy (``q_table.npz`` of ``standup learn``), checked
-against the model and configuration it is used with, and rolled out by the learner's own code."""
+"""A learned Q table (``q_table.npz``) reloaded as a greedy policy, checked and rolled out by the learner."""
 
 from __future__ import annotations
 

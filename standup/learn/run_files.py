@@ -1,5 +1,4 @@
-"""The files of one learning run: route.csv, route_4s.csv, learning.csv, summary.json, q_table.npz,
-config.toml and reward_curve.png, written atomically and byte-for-byte reproducible (but wall time)."""
+"""The files of one learning run (route, summary, Q table, reward curve), atomic and reproducible byte for byte."""
 
 from __future__ import annotations
 

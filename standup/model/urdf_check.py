@@ -1,5 +1,4 @@
-"""URDF validation in front of every loader: a well-formed robot tree with finite, physical numbers
-(``validate_urdf``), and the sagittal 3-joint chain (foot, shank, thigh, trunk; ankle, knee, hip)."""
+"""URDF validation in front of every loader: a physical robot tree, and the sagittal three-joint chain."""
 
 from __future__ import annotations
 

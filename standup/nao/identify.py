@@ -1,16 +1,4 @@
-"""Identify each joint's second-order motor model (w, zeta) from commanded and measured positions.
-
-Method: output-error prediction-error minimisation (PEM with an output-error noise model, Ljung
-1999): the continuous model G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1) is simulated from the logged
-command, starting at rest at the first measured angle, and ``scipy.optimize.least_squares``
-minimises the simulation error over (log w, log zeta), started from the best point of a coarse
-grid. The command between log samples is the shape-preserving cubic (PCHIP) through the logged
-commands, evaluated on a fine uniform grid (``[identify] substeps`` per median log step), over
-which the model is integrated exactly for a piecewise-linear input (the motor model's ramp step,
-``standup.model.motor.JointMotor.hold_matrices``, run as a linear filter).
-After a gap in the log (a step longer than ``gap_factor`` x the median) the command is unknown,
-so the samples within ``gap_settle_s`` after it, while the model forgets it, are not fitted.
-"""
+"""Identify each joint's second-order motor model (w, zeta) from commanded and measured positions."""
 
 from __future__ import annotations
 
@@ -96,7 +84,19 @@ class _Problem:
 
 
 def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
-    """Identify (w, zeta) of one joint from commanded and measured angles (rad) at times ``t`` (s)."""
+    """Identify (w in s, zeta) of one joint from commanded and measured angles (rad) at times ``t`` (s).
+
+    Method: output-error prediction-error minimisation (PEM with an output-error noise model, Ljung
+    1999): the continuous model G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1) is simulated from the logged
+    command, starting at rest at the first measured angle, and ``scipy.optimize.least_squares``
+    minimises the simulation error over (log w, log zeta), started from the best point of a coarse
+    grid. The command between log samples is the shape-preserving cubic (PCHIP) through the logged
+    commands, evaluated on a fine uniform grid (``[identify] substeps`` per median log step), over
+    which the model is integrated exactly for a piecewise-linear input (the motor model's ramp step,
+    ``standup.model.motor.JointMotor.hold_matrices``, run as a linear filter).
+    After a gap in the log (a step longer than ``gap_factor`` x the median) the command is unknown,
+    so the samples within ``gap_settle_s`` after it, while the model forgets it, are not fitted.
+    """
     c = config["identify"]
     t, command, measured = (np.asarray(a, float) for a in (t, command, measured))
     prob = _Problem(t, command, measured, config)

@@ -1,11 +1,4 @@
-"""A simulated NAO served over qi: ALMotion, ALRobotPosture and ALMemory backed by the motor model.
-
-The robot's twelve leg joints follow their commands through the identified second-order motor
-model (``standup.model.motor``), stepped in real time; the joint torques of the sagittal model (RNEA)
-and a DC motor model (``standup.model.electrical``) give each motor's electric current. ALMemory serves
-``Device/SubDeviceList/<Joint>/Position/Sensor/Value`` (measured angle),
-``.../Position/Actuator/Value`` (the command) and ``.../ElectricCurrent/Sensor/Value`` (current).
-"""
+"""A simulated NAO served over qi: ALMotion, ALRobotPosture and ALMemory backed by the motor model."""
 
 from __future__ import annotations
 
@@ -38,14 +31,16 @@ def nao_posture(model, name: str) -> dict[str, float]:
 
 
 class SimulatedNao:
-    """The leg joints of a NAO and their motors, stepped in real time.
+    """The leg joints of a NAO and their motors, stepped in real time: the twelve leg joints follow their
+    commands through the identified second-order motor model (``standup.model.motor``); the joint torques
+    of the sagittal model (RNEA) and a DC motor model (``standup.model.electrical``) give each motor's
+    electric current.
 
     ``step_s``: motor model step. The command between keyframes is a piecewise cubic (PCHIP), and
     each step integrates the motor exactly for that cubic (no command staircase), with the motor
     model's exact step for a cubic command (``JointMotor.hold_matrices(dt, 3)``). Steps are split at
     keyframe times. The acceleration is the motor equation's at the step's end, consistent with its
-    angle and speed. ``clock``: a
-    monotonic time source in s. Sensor noise (``[sim_robot] position_noise_rad``,
+    angle and speed. ``clock``: a monotonic time source in s. Sensor noise (``[sim_robot] position_noise_rad``,
     ``current_noise_a``) is Gaussian, from ``noise_seed``. ``dc_motor``: a
     ``standup.model.electrical.DCMotorModel`` whose ``motor_current(joint torque, joint speed)`` gives
     one motor's current.
@@ -402,7 +397,8 @@ class ALRobotPosture:
 
 
 class ALMemory:
-    """The simulated ALMemory: the joints' Position (sensor, actuator) and ElectricCurrent keys."""
+    """The simulated ALMemory: the joints' Position (sensor, actuator) and ElectricCurrent keys
+    (``standup.nao.almemory``: measured angle rad, command rad, current A) and the DCM time (ms)."""
 
     __qi_threading__ = "multi"  # what @qi.multiThreaded() sets: calls may overlap (reads during a motion)
 

@@ -1,5 +1,4 @@
-"""The main job: the paper's whole protocol (calibrate, best of N, the 4 s routine, evaluation against
-the stock routine) and a report that puts our numbers beside the paper's."""
+"""The paper's whole protocol (calibrate, best of N, 4 s routine, evaluation) and a report beside its numbers."""
 
 from __future__ import annotations
 
