@@ -1,28 +1,4 @@
-"""Mapping between the planar model's joints and NAO's own leg joints (HipPitch <-> planar hip).
-
-NAO's Crouch and Stand also use HipYawPitch, whose 45-degree axis pitches the torso as well, so
-the planar hip is not NAO's HipPitch: at each posture the postures file gives both
-(``[crouch]``/``[stand]`` planar, ``[naoqi.crouch]``/``[naoqi.stand]`` NAO). The rule used here:
-
-* progress ``s`` in [0, 1] along Crouch -> Stand is the projection of (ankle, knee) onto the
-  segment from Crouch's (ankle, knee) to Stand's, clipped to [0, 1]. Ankle and knee are the same
-  in both worlds, so ``s`` is known in both directions and the mapping is exactly invertible;
-* the hip offset ``planar_hip - HipPitch`` interpolates linearly in ``s`` between its value at
-  Crouch and at Stand (both from the postures file);
-* NAO's other leg joints (HipYawPitch, HipRoll, AnkleRoll, per side) interpolate linearly in ``s``
-  between their Crouch and Stand values.
-
-API (all angles in rad, NAO signs, arrays broadcast):
-
-* ``progress(model, ankle, knee) -> s``
-* ``hip_offset(model, s) -> planar_hip - HipPitch``
-* ``planar_hip(model, ankle, knee, hip_pitch) -> planar hip``
-* ``nao_hip_pitch(model, ankle, knee, planar_hip) -> HipPitch``
-* ``planar_from_nao(model, q_nao) -> q_planar`` and ``nao_from_planar(model, q) -> q_nao`` for
-  (..., 3) arrays ordered (AnklePitch, KneePitch, HipPitch) <-> (ankle, knee, hip)
-* ``nao_leg_angles(model, q) -> {ALMemory joint name: angles}`` for both legs, all 12 leg joints
-  (LHipYawPitch, LHipRoll, LHipPitch, LKneePitch, LAnklePitch, LAnkleRoll and the R ones).
-"""
+"""NAO's leg joints, and the mapping between them and the planar model's joints (HipPitch <-> planar hip)."""
 
 from __future__ import annotations
 
@@ -88,7 +64,20 @@ def planar_from_nao(model, q_nao) -> np.ndarray:
 
 
 def nao_from_planar(model, q_planar) -> np.ndarray:
-    """(..., 3) planar (ankle, knee, hip) -> (..., 3) NAO (AnklePitch, KneePitch, HipPitch)."""
+    """(..., 3) planar (ankle, knee, hip) -> (..., 3) NAO (AnklePitch, KneePitch, HipPitch), rad.
+
+    NAO's Crouch and Stand also use HipYawPitch, whose 45-degree axis pitches the torso as well, so
+    the planar hip is not NAO's HipPitch: at each posture the postures file gives both
+    (``[crouch]``/``[stand]`` planar, ``[naoqi.crouch]``/``[naoqi.stand]`` NAO). The rule used here:
+
+    * progress ``s`` in [0, 1] along Crouch -> Stand is the projection of (ankle, knee) onto the
+      segment from Crouch's (ankle, knee) to Stand's, clipped to [0, 1]. Ankle and knee are the same
+      in both worlds, so ``s`` is known in both directions and the mapping is exactly invertible;
+    * the hip offset ``planar_hip - HipPitch`` interpolates linearly in ``s`` between its value at
+      Crouch and at Stand (both from the postures file);
+    * NAO's other leg joints (HipYawPitch, HipRoll, AnkleRoll, per side) interpolate linearly in ``s``
+      between their Crouch and Stand values.
+    """
     q = np.array(q_planar, dtype=float)
     q[..., 2] = nao_hip_pitch(model, q[..., 0], q[..., 1], q[..., 2])
     return q

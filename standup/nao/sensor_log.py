@@ -1,41 +1,4 @@
-"""Read and write the robot sensor log CSV (docs/formats.md): time, and per leg pitch joint of both legs the
-measured position, electric current and, where known, the commanded position.
-
-Format: a ``t`` column (s) and one column per channel. A channel is named either by its ALMemory
-key or by a short name:
-
-=========  ==================================================  ======================
-quantity   ALMemory key                                        short name
-=========  ==================================================  ======================
-position   ``Device/SubDeviceList/LKneePitch/Position/Sensor/Value``        ``LKneePitch_position``
-current    ``Device/SubDeviceList/LKneePitch/ElectricCurrent/Sensor/Value`` ``LKneePitch_current``
-command    ``Device/SubDeviceList/LKneePitch/Position/Actuator/Value``      ``LKneePitch_command``
-=========  ==================================================  ======================
-
-for the joints ``L``/``R`` + ``AnklePitch``, ``KneePitch``, ``HipPitch``. Both legs must be there:
-positions are averaged and currents summed for the planar joint (``SensorLog.position()``,
-``.current()``). Other ALMemory keys (other joints, ``InertialSensor``, ``Battery``, ...) and short
-names of other NAO joints are kept in ``SensorLog.extra`` and otherwise passed over; any other
-column is an error. Positions are NAO's own angles: ``planar_route`` turns them into a planar
-route with ``standup.nao.joints`` (HipPitch -> planar hip).
-
-API:
-
-* ``read_sensor_log(path) -> SensorLog`` (InputError naming the column/row for: an unknown or
-  duplicated column, a missing joint, a NaN or non-numeric sample in a used column, a
-  non-increasing time; time is shifted to start at 0).
-* ``write_sensor_log_csv(path, log, names="almemory"|"short")``: atomic write, columns in the
-  order t, then per joint (AnklePitch, KneePitch, HipPitch) and side (L, R): position, current,
-  command (those present), then ``extra`` columns.
-* ``SensorLog(t, channels, extra={})`` where ``channels`` maps short names
-  (``"LKneePitch_position"``) to (N,) arrays; ``SensorLog.from_planar(model, t, q, current=None,
-  command=None)`` builds one from planar arrays (both legs get the same angle; a merged joint's
-  current is split evenly between its two motors; HipPitch via ``naoqi_joints``).
-* ``planar_route(model, log) -> Route``.
-* ``SensorLogWriter(path, headers)``: append samples as they arrive (one flushed row each), for
-  recordings that a broken link must not lose; ``check_new_log_path`` refuses a directory, an
-  existing file (unless overwriting) or a missing/unwritable directory before anything starts.
-"""
+"""Read and write the robot sensor log CSV (docs/formats.md): per leg pitch joint, position, current, command."""
 
 from __future__ import annotations
 
@@ -168,7 +131,27 @@ def _is_pitch(device: str) -> bool:
 
 def read_sensor_log(path: str | Path, limits: dict | None = None) -> SensorLog:
     """Read and validate a sensor log CSV within ``limits`` (the ``[limits]`` section; None: the
-    defaults); raise InputError naming what is wrong."""
+    defaults); raise InputError naming what is wrong (an unknown or duplicated column, a missing joint, a
+    NaN or non-numeric sample in a used column, a non-increasing time); time is shifted to start at 0.
+
+    Format: a ``t`` column (s) and one column per channel. A channel is named either by its ALMemory
+    key or by a short name:
+
+    =========  ==================================================  ======================
+    quantity   ALMemory key                                        short name
+    =========  ==================================================  ======================
+    position   ``Device/SubDeviceList/LKneePitch/Position/Sensor/Value``        ``LKneePitch_position``
+    current    ``Device/SubDeviceList/LKneePitch/ElectricCurrent/Sensor/Value`` ``LKneePitch_current``
+    command    ``Device/SubDeviceList/LKneePitch/Position/Actuator/Value``      ``LKneePitch_command``
+    =========  ==================================================  ======================
+
+    for the joints ``L``/``R`` + ``AnklePitch``, ``KneePitch``, ``HipPitch``. Both legs must be there:
+    positions are averaged and currents summed for the planar joint (``SensorLog.position()``,
+    ``.current()``). Other ALMemory keys (other joints, ``InertialSensor``, ``Battery``, ...) and short
+    names of other NAO joints are kept in ``SensorLog.extra`` and otherwise passed over; any other
+    column is an error. Positions are NAO's own angles: ``planar_route`` turns them into a planar
+    route with ``standup.nao.joints`` (HipPitch -> planar hip).
+    """
     path = Path(path)
     limits = input_limits() if limits is None else limits
     rows = read_csv_rows(path, "sensor log", limits["max_log_rows"], limits)
