@@ -1,25 +1,4 @@
-"""Power and energy of a sampled motion through the Pinocchio model (paper Sect. 4, Eqs. 6-8).
-
-A route or a sensor log becomes a ``Motion`` on a uniform grid (``[evaluation] dt_s``), with
-positions, velocities and accelerations from ``standup.evaluate.differentiate``: exact for a route file (the
-not-a-knot cubic through its samples, ``spline_derivatives``: the motion the robot is asked to
-execute), Savitzky-Golay (``[evaluation] smoothing_window_s``) only for a measured sensor log,
-whose encoder noise would otherwise swamp the accelerations. Each evaluation names its method and
-window (``differentiation`` in metrics.json). Torques
-are ``SagittalModel.rnea``; CoM ``SagittalModel.com``; ZMP ``SagittalModel.zmp``. Time integrals
-use the trapezoid rule over the samples, and "over T" means divided by the duration T:
-
-* Eq. 6, ``mean_abs_power_w``: (1/T) int |tau_j w_j| dt per joint; the total sums the joints.
-* Eq. 7, ``power_std_w``: sqrt((1/T) int (p_j - P_avm_j)^2 dt) with p_j = |tau_j w_j| (or the
-  signed power, ``[evaluation] power_std_of``); the total uses the summed power.
-* Eq. 8, ``lost_energy``: (1/T) int tau_j^2 dt (N^2 m^2, the paper's 1/T kept); total = tau^T tau.
-* ``mean_abs_torque_nm``: (1/T) int |tau_j| dt.
-* ``mean_current_a``: (1/T) int |I_j| dt (measured, or from ``standup.model.electrical``), and
-  ``electrical_power_w`` = V * mean current (Table 1), both of the merged joint (its motors summed);
-  ``*_per_motor_*``: the same for one motor (divided by ``motors_per_joint``), Table 1's reading.
-* ``com``: time mean and deviation of the whole-body CoM x and z; ``zmp.min_margin_m``: the least
-  distance of the ZMP to a sole edge (negative: outside the sole).
-"""
+"""Power and energy of a sampled motion through the Pinocchio model (paper Sect. 4, Eqs. 6-8)."""
 
 from __future__ import annotations
 
@@ -161,7 +140,28 @@ class Evaluation:
 
 
 def evaluate_motion(model, motion: Motion, config: dict) -> Evaluation:
-    """Torques, power, CoM, ZMP and current of a motion, and its metrics (the keys of docs/formats.md)."""
+    """Torques, power, CoM, ZMP and current of a motion, and its metrics (the keys of docs/formats.md).
+
+    A route or a sensor log becomes a ``Motion`` on a uniform grid (``[evaluation] dt_s``), with
+    positions, velocities and accelerations from ``standup.evaluate.differentiate``: exact for a route file (the
+    not-a-knot cubic through its samples, ``spline_derivatives``: the motion the robot is asked to
+    execute), Savitzky-Golay (``[evaluation] smoothing_window_s``) only for a measured sensor log,
+    whose encoder noise would otherwise swamp the accelerations. Each evaluation names its method and
+    window (``differentiation`` in metrics.json). Torques
+    are ``SagittalModel.rnea``; CoM ``SagittalModel.com``; ZMP ``SagittalModel.zmp``. Time integrals
+    use the trapezoid rule over the samples, and "over T" means divided by the duration T:
+
+    * Eq. 6, ``mean_abs_power_w``: (1/T) int |tau_j w_j| dt per joint; the total sums the joints.
+    * Eq. 7, ``power_std_w``: sqrt((1/T) int (p_j - P_avm_j)^2 dt) with p_j = |tau_j w_j| (or the
+      signed power, ``[evaluation] power_std_of``); the total uses the summed power.
+    * Eq. 8, ``lost_energy``: (1/T) int tau_j^2 dt (N^2 m^2, the paper's 1/T kept); total = tau^T tau.
+    * ``mean_abs_torque_nm``: (1/T) int |tau_j| dt.
+    * ``mean_current_a``: (1/T) int |I_j| dt (measured, or from ``standup.model.electrical``), and
+      ``electrical_power_w`` = V * mean current (Table 1), both of the merged joint (its motors summed);
+      ``*_per_motor_*``: the same for one motor (divided by ``motors_per_joint``), Table 1's reading.
+    * ``com``: time mean and deviation of the whole-body CoM x and z; ``zmp.min_margin_m``: the least
+      distance of the ZMP to a sole edge (negative: outside the sole).
+    """
     q, v, a, t = motion.q, motion.v, motion.a, motion.t
     tau = np.array([model.rnea(q[i], v[i], a[i]) for i in range(len(t))])
     com = np.array([model.com(q[i]) for i in range(len(t))])

@@ -1,15 +1,4 @@
-"""``standup compare``: several learners, several seeds, one budget, one table beside the energy optimum.
-
-Protocol: every learner trains on the same Gymnasium environment (``standup.sim.env.NaoStandUpEnv`` on
-one model and configuration) for the same budget, ``[compare] budget_steps`` environment control
-steps per run, once per seed 0..N-1. Each run's greedy/deterministic route is retimed to the 4 s
-routine (``standup.learn.resample.route_4s``), evaluated against the stock routine exactly as ``standup
-reproduce`` does (``motion_from_route`` -> ``evaluate_motion`` -> ``compare_metrics``) and checked
-with ``standup check`` (``check_route``). The table gives per learner the success rate (greedy
-rollout stood; Wilson interval), the share passing the check, the electrical-power and lost-energy
-savings over the runs that stood (mean and Student-t interval over seeds) and the wall time; the
-energy optimum (``standup optimal``) is evaluated the same way as a reference row.
-"""
+"""``standup compare``: several learners, several seeds, one budget, one table beside the energy optimum."""
 
 from __future__ import annotations
 
@@ -130,7 +119,18 @@ def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: s
                 budget_steps: int | None = None, progress=None) -> CompareResult:
     """Train every learner on every seed 0..seeds-1 for the same budget, evaluate and check each route,
     and write table.{json,csv,md}, runs.{json,csv}, config.toml and runs/<learner>-seed<k>/ under ``out_dir``.
-    ``progress(message)`` is told about each finished run."""
+    ``progress(message)`` is told about each finished run.
+
+    Protocol: every learner trains on the same Gymnasium environment (``standup.sim.env.NaoStandUpEnv`` on
+    one model and configuration) for the same budget, ``[compare] budget_steps`` environment control
+    steps per run, once per seed 0..N-1. Each run's greedy/deterministic route is retimed to the 4 s
+    routine (``standup.learn.resample.route_4s``), evaluated against the stock routine exactly as ``standup
+    reproduce`` does (``motion_from_route`` -> ``evaluate_motion`` -> ``compare_metrics``) and checked
+    with ``standup check`` (``check_route``). The table gives per learner the success rate (greedy
+    rollout stood; Wilson interval), the share passing the check, the electrical-power and lost-energy
+    savings over the runs that stood (mean and Student-t interval over seeds) and the wall time; the
+    energy optimum (``standup optimal``) is evaluated the same way as a reference row.
+    """
     from standup.evaluate.comparison import stock_motion
     from standup.evaluate.energy import evaluate_motion
 

@@ -1,23 +1,4 @@
-"""The stand-up simulator: one control step (action -> motor -> torques, ZMP -> Eq. 5), compiled.
-
-This is the only simulator step: the numba learning loop (``standup.learn.qlambda``) calls ``sim_step``
-directly, and the Python ``StandUpSim`` (used by the Gymnasium environment) calls the very same
-compiled function. One step, as in the paper's Fig. 2:
-
-1. the action (0..8) changes the commanded ankle and knee velocities by -d, 0 or +d each
-   (action = 3 * ankle_change + knee_change, change index 0: -d, 1: 0, 2: +d), clipped to
-   +- ``command_velocity_fraction`` x the joint's URDF velocity limit (NAO: the motors' no-load speed);
-2. the commanded ankle and knee angles integrate the commanded velocities over the step; the hip
-   command keeps the torso at its reference pitch (``model.upright_hip``): "blend" carries the pitch
-   from Crouch's to Stand's with the knee's progress, "upright" holds it at 0;
-3. the motor model (exact zero-order hold, ``MotorModel.ad``/``.bd``) gives the joints' angles and
-   velocities after the step; their accelerations are the continuous model's at the new sample;
-4. the kernel gives torques (RNEA, foot fixed), CoM and ZMP;
-5. the episode ends on a limit (outcome "limit": a joint beyond its position limit, or a joint's
-   torque and speed beyond its motors' torque-speed envelope, ``standup.model.envelope``), a fall
-   ("fell"), standing still at Stand ("stood") or the time-out ("timeout"), checked in that order;
-   Eq. 5 gives the reward, its torque term the summed (default) or mean |tau| over the joints.
-"""
+"""The stand-up simulator: one control step (action -> motor -> torques, ZMP -> Eq. 5), compiled."""
 
 from __future__ import annotations
 
@@ -220,7 +201,27 @@ def sim_reset(p, s, mot, x, work):
 @njit(cache=True)
 def sim_step(p, s, mot, x, work, action):
     """Advance the state ``x`` one control step under ``action`` (0..8); returns the outcome code
-    (RUNNING, STOOD, FELL, LIMIT or TIMEOUT)."""
+    (RUNNING, STOOD, FELL, LIMIT or TIMEOUT).
+
+    This is the only simulator step: the numba learning loop (``standup.learn.qlambda``) calls ``sim_step``
+    directly, and the Python ``StandUpSim`` (used by the Gymnasium environment) calls the very same
+    compiled function. One step, as in the paper's Fig. 2:
+
+    1. the action (0..8) changes the commanded ankle and knee velocities by -d, 0 or +d each
+       (action = 3 * ankle_change + knee_change, change index 0: -d, 1: 0, 2: +d), clipped to
+       +- ``command_velocity_fraction`` x the joint's URDF velocity limit (NAO: the motors' no-load speed);
+    2. the commanded ankle and knee angles integrate the commanded velocities over the step; the hip
+       command keeps the torso at its reference pitch (``model.upright_hip``): "blend" carries the pitch
+       from Crouch's to Stand's with the knee's progress, "upright" holds it at 0;
+    3. the motor model's exact step (``MotorModel.step``, the command ramping over the step or held,
+       ``[sim] command_hold``) gives the joints' angles and velocities after the step; their
+       accelerations are the continuous model's at the new sample;
+    4. the kernel gives torques (RNEA, foot fixed), CoM and ZMP;
+    5. the episode ends on a limit (outcome "limit": a joint beyond its position limit, or a joint's
+       torque and speed beyond its motors' torque-speed envelope, ``standup.model.envelope``), a fall
+       ("fell"), standing still at Stand ("stood") or the time-out ("timeout"), checked in that order;
+       Eq. 5 gives the reward, its torque term the summed (default) or mean |tau| over the joints.
+    """
     dt = s[DT]
     change = (action // 3 - 1, action % 3 - 1)
     start0 = x[X_CMD_Q]
