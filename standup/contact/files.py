@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from standup.io.files import atomic_write_bytes, atomic_write_json, atomic_write_text
+from standup.model.joints import JOINTS
 
-JOINTS = ("ankle", "knee", "hip")
 CSV_COLUMNS = (("t", "base_x", "base_z", "base_pitch") + JOINTS + tuple(f"command_{j}" for j in JOINTS)
                + tuple(f"tau_{j}" for j in JOINTS) + ("normal_force", "cop_x", "heel_z", "toe_z"))
 FIGURE = "simulation.png"

@@ -12,6 +12,7 @@ from scipy.signal import lfilter
 from standup.io.exceptions import InputError
 from standup.model.joints import JOINTS
 from standup.model.motor import JointMotor
+from standup.nao.almemory import QUANTITY_PATH
 
 
 def simulate(omega_s: float, zeta: float, t_fine: np.ndarray, u_fine: np.ndarray, y0: float) -> np.ndarray:
@@ -134,7 +135,7 @@ def identify_log(log, config: dict, progress=None) -> list[JointFit]:
     commands: NAO's AnklePitch, KneePitch and HipPitch, command and position averaged over both legs."""
     command = log.command()
     if command is None:
-        raise InputError(log.source, "the log has no commanded positions (Position/Actuator/Value or "
+        raise InputError(log.source, f"the log has no commanded positions ({QUANTITY_PATH['command']} or "
                                      "<Joint>_command columns): identify needs them")
     measured = log.position()
     fits = []
