@@ -1,4 +1,18 @@
-"""Electrical side: P = V I per joint, a DC motor model (joint torque and speed -> current), the Kt fit."""
+"""Electrical side: P = V I per joint, a DC motor model from joint torque and speed to current, and
+the least-squares fit of the torque constant from a sensor log.
+
+Motor model (per planar joint, ``motors_per_joint`` = 2 motors, left and right leg, which share
+the joint torque evenly because the motion is symmetric):
+
+    i_motor = |tau_joint / motors| / (gear_ratio * gear_efficiency * torque_constant)
+              + no_load_current * min(1, |omega_joint| / still_speed)
+
+The first term is the current that makes the motor torque behind the gearbox (gear losses always
+add to the load: a conservative choice; back-driving would recover some). The second is the
+no-load current, the motor's own friction while it turns, faded in linearly near rest so that a
+still robot draws only its holding current. The merged joint draws the sum of its motors'
+currents. Constants come from ``[electrical]`` (estimates, see the README section 'Energy evaluation').
+"""
 
 from __future__ import annotations
 
@@ -12,20 +26,7 @@ from standup.model.joints import JOINTS
 
 @dataclass(frozen=True)
 class DCMotorModel:
-    """The leg pitch motors of a merged joint; SI units.
-
-    Motor model (per planar joint, ``motors_per_joint`` = 2 motors, left and right leg, which share
-    the joint torque evenly because the motion is symmetric):
-
-        i_motor = |tau_joint / motors| / (gear_ratio * gear_efficiency * torque_constant)
-                  + no_load_current * min(1, |omega_joint| / still_speed)
-
-    The first term is the current that makes the motor torque behind the gearbox (gear losses always
-    add to the load: a conservative choice; back-driving would recover some). The second is the
-    no-load current, the motor's own friction while it turns, faded in linearly near rest so that a
-    still robot draws only its holding current. The merged joint draws the sum of its motors'
-    currents. Constants come from ``[electrical]`` (estimates, see the README section 'Energy evaluation').
-    """
+    """The leg pitch motors of a merged joint (see module docstring); SI units."""
 
     gear_ratio: float
     torque_constant_nm_a: float
