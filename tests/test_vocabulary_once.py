@@ -14,6 +14,7 @@ VOCABULARY = {
     ("foot", "shank", "thigh", "trunk"): {"model/joints.py"},
     ("L", "R"): {"nao/joints.py"},
     ("HipYawPitch", "HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll"): {"nao/joints.py"},
+    ("position", "current", "command"): {"nao/almemory.py"},
 }
 #: Pieces of NAO's ALMemory key scheme, allowed in code only in nao/almemory.py.
 ALMEMORY_PIECES = ("Device/SubDeviceList", "Sensor/Value", "Actuator/Value", "DCM/Time")

@@ -11,7 +11,7 @@ from scipy.interpolate import PchipInterpolator
 
 from standup.model.motor import JointMotor
 from standup.nao import joints as naoqi_joints
-from standup.nao.almemory import DCM_TIME_KEY, almemory_key, parse_almemory_key
+from standup.nao.almemory import DCM_TIME_KEY, LOGGED_QUANTITIES, almemory_key, parse_almemory_key
 
 #: NAO's leg joints, the ones this robot simulates (ALMemory device names).
 JOINTS = naoqi_joints.LEG_DEVICES
@@ -434,7 +434,7 @@ class ALMemory:
             return out
 
     def getDataListName(self):
-        return [DCM_TIME_KEY] + [almemory_key(j, q) for j in JOINTS for q in ("position", "command", "current")]
+        return [DCM_TIME_KEY] + [almemory_key(j, q) for j in JOINTS for q in LOGGED_QUANTITIES]
 
 
 def serve(robot: SimulatedNao, listen_url: str):
