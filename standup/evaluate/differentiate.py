@@ -1,20 +1,4 @@
-"""Differentiation of sampled joint angles: exact (the interpolant through a route's samples) for
-route files, smooth (Savitzky-Golay fits on a uniform time grid) for measured logs.
-
-Exact: ``spline_derivatives`` passes a cubic spline through every sample (``scipy.interpolate.
-CubicSpline``, not-a-knot ends: no assumption about the motion at either end) and returns its
-value, velocity and acceleration at the requested times. Nothing is averaged away: a vibration in
-the samples shows at its full amplitude in the derivatives. This is the motion the robot is asked
-to execute, and what checks and the evaluation of route files judge.
-
-Smooth:
-
-Each sample's value, velocity and acceleration come from a least-squares polynomial of order
-``[evaluation] smoothing_order`` fitted to the samples in a window of ``smoothing_window_s``
-around it (``scipy.signal.savgol_filter``, ``mode='interp'``: at the two ends the polynomial
-fitted to the first / last full window is evaluated). A polynomial of that order or lower is
-reproduced exactly; noise is averaged over the window. Samples must be uniform in time.
-"""
+"""Differentiation of sampled joint angles: exact through a route's samples, smooth (Savitzky-Golay) for logs."""
 
 from __future__ import annotations
 
@@ -39,7 +23,14 @@ def window_samples(window_s: float, dt_s: float, order: int, n: int) -> int:
 
 def smooth_derivatives(q, dt_s: float, window_s: float, order: int):
     """(q_smooth, velocity, acceleration), each shaped like ``q`` (N, ...), sample step ``dt_s``
-    (s); units rad, rad/s, rad/s^2 for angles in rad."""
+    (s); units rad, rad/s, rad/s^2 for angles in rad.
+
+    Each sample's value, velocity and acceleration come from a least-squares polynomial of order
+    ``[evaluation] smoothing_order`` fitted to the samples in a window of ``smoothing_window_s``
+    around it (``scipy.signal.savgol_filter``, ``mode='interp'``: at the two ends the polynomial
+    fitted to the first / last full window is evaluated). A polynomial of that order or lower is
+    reproduced exactly; noise is averaged over the window. Samples must be uniform in time.
+    """
     q = np.asarray(q, dtype=float)
     w = window_samples(window_s, dt_s, order, len(q))
     kw = dict(window_length=w, polyorder=order, delta=dt_s, axis=0, mode="interp")
@@ -55,7 +46,14 @@ def uniform_grid(duration_s: float, dt_s: float) -> np.ndarray:
 def spline_derivatives(t, q, t_eval=None):
     """(q, velocity, acceleration) at ``t_eval`` (default: the sample times ``t``) of the not-a-knot
     cubic spline through the samples (``t`` (N,) s strictly increasing, ``q`` (N, ...) rad); units
-    rad, rad/s, rad/s^2. Two samples give a straight line (zero acceleration)."""
+    rad, rad/s, rad/s^2. Two samples give a straight line (zero acceleration).
+
+    The spline passes through every sample (``scipy.interpolate.
+    CubicSpline``, not-a-knot ends: no assumption about the motion at either end) and returns its
+    value, velocity and acceleration at the requested times. Nothing is averaged away: a vibration in
+    the samples shows at its full amplitude in the derivatives. This is the motion the robot is asked
+    to execute, and what checks and the evaluation of route files judge.
+    """
     t = np.asarray(t, dtype=float)
     q = np.asarray(q, dtype=float)
     if len(t) < 2:

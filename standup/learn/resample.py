@@ -1,27 +1,4 @@
-"""Resample a learned route to a fixed-length routine (the paper's 4 s at 10 ms), Crouch to Stand.
-
-Method: (1) fit the route into ``duration_s``: ``timing = "hold"`` (default) plays it at the speed
-it was learned at, which is what the simulator verified (ZMP, torque-speed envelope), and holds its
-last sample for the rest (a longer route is compressed to fit); ``"stretch"`` scales its time to the
-whole duration (the motion then runs slower than learned); (2) interpolate every joint through
-the control-rate samples with a monotone piecewise cubic (PCHIP, Fritsch-Carlson slopes) with zero
-slope at both ends (the route starts at rest and ends "not moving"): between two samples it never
-goes beyond them, so the routine does not overshoot what was learned, as the earlier clamped cubic
-spline did (a learned knee whose lowest sample was -0.01 rad became -0.102 rad, past NAO's limit);
-(3) smooth with a Gaussian of ``smoothing_s`` (the learner's velocity steps would otherwise
-become acceleration bursts; a non-negative kernel keeps the routine monotone and in range);
-(4) blend to the goal over the last ``fade_s`` only: q(t) = (1 - w) q_route(t) + w goal with the
-minimum-jerk weight w rising from 0 to 1 over the final ``fade_s``, so the end lands exactly on
-Stand with zero velocity, the rest of the routine is what was learned, and every sample stays
-between the route and Stand (a convex blend of two in-range values is in range). The start is
-the route's own (Crouch, where every learning episode starts); the offset there (from the
-smoothing, or a route starting elsewhere) is faded out over the first ``fade_s``.
-
-Samples are first clipped into the check's position range (``standup.model.bounds.position_bounds``):
-the learner allows a joint ``[reward] limit_tolerance_rad`` past its URDF limit, the robot not.
-Nothing is clipped to the motors' torque-speed envelope: a routine beyond it fails the
-``torque_speed`` check of ``standup check``, and ``standup reproduce`` never picks such a routine.
-"""
+"""Resample a learned route to a fixed-length routine (the paper's 4 s at 10 ms), Crouch to Stand."""
 
 from __future__ import annotations
 
@@ -73,7 +50,30 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     duration, or "hold" it at its own speed and hold its last sample (compressed if longer). Smoothing
     and the end blend are convex combinations of
     in-range values, so the routine stays in range (the result is clipped once more for the start
-    offset's sub-milliradian share)."""
+    offset's sub-milliradian share).
+
+    Method: (1) fit the route into ``duration_s``: ``timing = "hold"`` (default) plays it at the speed
+    it was learned at, which is what the simulator verified (ZMP, torque-speed envelope), and holds its
+    last sample for the rest (a longer route is compressed to fit); ``"stretch"`` scales its time to the
+    whole duration (the motion then runs slower than learned); (2) interpolate every joint through
+    the control-rate samples with a monotone piecewise cubic (PCHIP, Fritsch-Carlson slopes) with zero
+    slope at both ends (the route starts at rest and ends "not moving"): between two samples it never
+    goes beyond them, so the routine does not overshoot what was learned, as the earlier clamped cubic
+    spline did (a learned knee whose lowest sample was -0.01 rad became -0.102 rad, past NAO's limit);
+    (3) smooth with a Gaussian of ``smoothing_s`` (the learner's velocity steps would otherwise
+    become acceleration bursts; a non-negative kernel keeps the routine monotone and in range);
+    (4) blend to the goal over the last ``fade_s`` only: q(t) = (1 - w) q_route(t) + w goal with the
+    minimum-jerk weight w rising from 0 to 1 over the final ``fade_s``, so the end lands exactly on
+    Stand with zero velocity, the rest of the routine is what was learned, and every sample stays
+    between the route and Stand (a convex blend of two in-range values is in range). The start is
+    the route's own (Crouch, where every learning episode starts); the offset there (from the
+    smoothing, or a route starting elsewhere) is faded out over the first ``fade_s``.
+
+    Samples are first clipped into the check's position range (``standup.model.bounds.position_bounds``):
+    the learner allows a joint ``[reward] limit_tolerance_rad`` past its URDF limit, the robot not.
+    Nothing is clipped to the motors' torque-speed envelope: a routine beyond it fails the
+    ``torque_speed`` check of ``standup check``, and ``standup reproduce`` never picks such a routine.
+    """
     if len(route) < 2:
         raise InputError("route", "needs at least 2 samples to resample")
     if not duration_s > 0 or not dt_s > 0:

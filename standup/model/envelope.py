@@ -1,15 +1,4 @@
-"""The DC motors' torque-speed envelope of each merged joint: what a route may ask of NAO's motors.
-
-A DC motor at its supply voltage delivers at most its stall torque at rest and nothing at its
-no-load speed, linearly in between: |tau_m| / tau_stall + |w_m| / w_0 <= 1. A merged sagittal joint
-is ``motors_per_joint`` such motors (left and right leg) behind a gear of ratio G and efficiency
-eta, so at the joint (torque tau, speed qd):
-
-    usage = |tau| / (motors * G * eta * tau_stall) + |qd| * G / w_0 <= 1.
-
-Constants come from ``[electrical]`` (stall torque, no-load speed, gear ratio, efficiency, motors
-per joint), each documented with its source in ``standup/defaults.toml``.
-"""
+"""The DC motors' torque-speed envelope of each merged joint: what a route may ask of NAO's motors."""
 
 from __future__ import annotations
 
@@ -23,7 +12,18 @@ from standup.io.exceptions import InputError
 
 @dataclass(frozen=True)
 class TorqueSpeedEnvelope:
-    """The torque-speed line of a merged joint (same for ankle, knee and hip: the same motors and gear)."""
+    """The torque-speed line of a merged joint (same for ankle, knee and hip: the same motors and gear).
+
+    A DC motor at its supply voltage delivers at most its stall torque at rest and nothing at its
+    no-load speed, linearly in between: |tau_m| / tau_stall + |w_m| / w_0 <= 1. A merged sagittal joint
+    is ``motors_per_joint`` such motors (left and right leg) behind a gear of ratio G and efficiency
+    eta, so at the joint (torque tau, speed qd):
+
+        usage = |tau| / (motors * G * eta * tau_stall) + |qd| * G / w_0 <= 1.
+
+    Constants come from ``[electrical]`` (stall torque, no-load speed, gear ratio, efficiency, motors
+    per joint), each documented with its source in ``standup/config/defaults.toml``.
+    """
 
     stall_torque_nm: float      # joint torque (N m) at rest: motors * G * eta * motor stall torque
     no_load_speed_rad_s: float  # joint speed (rad/s) at zero torque: motor no-load speed / G

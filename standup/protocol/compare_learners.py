@@ -1,17 +1,4 @@
-"""Learners for ``standup compare``: a registry name -> train(env factory, budget, seed) -> route.
-
-Every learner gets the same task, the Gymnasium environment that ``make_env`` returns (the
-stand-up simulator on one model and configuration), and the same budget: a number of environment
-control steps. After training, each returns its greedy (deterministic) rollout from Crouch as a
-route at the control rate; the harness retimes and evaluates every route the same way.
-
-- ``qlambda``: the project's tabular Watkins Q(lambda) (``standup.learn.qlambda``), run on the
-  environment's own simulator (model and configuration) through its compiled episode loop;
-  whole episodes until the budget is spent (the last one may overrun it by less than one episode).
-- ``ppo``: Proximal Policy Optimization from stable-baselines3 (the optional extra ``ppo``) on the
-  environment itself, with the hyperparameters of ``[ppo]``; SB3 collects whole rollouts of
-  ``n_envs * n_steps`` steps, so the budget is rounded up to a multiple of that.
-"""
+"""Learners for ``standup compare``: a registry name -> train(env factory, budget, seed) -> route."""
 
 from __future__ import annotations
 
@@ -211,7 +198,20 @@ def register_learner(spec: LearnerSpec) -> None:
 
 
 def get_learner(name: str) -> LearnerSpec:
-    """The registered learner ``name``, its extra checked (InputError otherwise)."""
+    """The registered learner ``name``, its extra checked (InputError otherwise).
+
+    Every learner gets the same task, the Gymnasium environment that ``make_env`` returns (the
+    stand-up simulator on one model and configuration), and the same budget: a number of environment
+    control steps. After training, each returns its greedy (deterministic) rollout from Crouch as a
+    route at the control rate; the harness retimes and evaluates every route the same way.
+
+    - ``qlambda``: the project's tabular Watkins Q(lambda) (``standup.learn.qlambda``), run on the
+      environment's own simulator (model and configuration) through its compiled episode loop;
+      whole episodes until the budget is spent (the last one may overrun it by less than one episode).
+    - ``ppo``: Proximal Policy Optimization from stable-baselines3 (the optional extra ``ppo``) on the
+      environment itself, with the hyperparameters of ``[ppo]``; SB3 collects whole rollouts of
+      ``n_envs * n_steps`` steps, so the budget is rounded up to a multiple of that.
+    """
     if name not in LEARNERS:
         raise InputError("--learner", f"unknown learner '{name}' (known: {', '.join(LEARNERS)})")
     spec = LEARNERS[name]

@@ -1,13 +1,4 @@
-"""Gymnasium environment ``standup/NaoStandUp-v0``: the stand-up simulator with continuous observations.
-
-The environment holds a ``standup.sim.step.StandUpSim`` and nothing else: every ``step`` runs the same
-compiled simulator step as the Q(lambda) learner. Observation (float32, 8 values): ankle, knee,
-hip angles (rad), their velocities (rad/s) and the commanded ankle and knee velocities (rad/s).
-Actions: ``Discrete(9)``, action = 3 * ankle_change + knee_change with change 0: -d, 1: 0, 2: +d.
-Reward: Eq. 5 at the end of the episode (0 before); ``info["reward_terms"]`` holds its terms, which
-sum to the reward at every step. Rendering: "rgb_array" (a matplotlib drawing of the sagittal robot)
-and "human" (the meshcat viewer of the viz package, started at the first frame).
-"""
+"""Gymnasium environment ``standup/NaoStandUp-v0``: the stand-up simulator with continuous observations."""
 
 from __future__ import annotations
 
@@ -65,6 +56,14 @@ class NaoStandUpEnv(gym.Env):
     model); ``config`` a dict overlaid on the defaults or a TOML path; every other keyword names a
     configuration section, e.g. ``sim={"episode_timeout_s": 4.0}``. ``model`` passes a ready
     SagittalModel instead of ``robot`` (``urdf_path`` is the older name of ``robot``).
+
+    The environment holds a ``standup.sim.step.StandUpSim`` and nothing else: every ``step`` runs the same
+    compiled simulator step as the Q(lambda) learner. Observation (float32, 8 values): ankle, knee,
+    hip angles (rad), their velocities (rad/s) and the commanded ankle and knee velocities (rad/s).
+    Actions: ``Discrete(9)``, action = 3 * ankle_change + knee_change with change 0: -d, 1: 0, 2: +d.
+    Reward: Eq. 5 at the end of the episode (0 before); ``info["reward_terms"]`` holds its terms, which
+    sum to the reward at every step. Rendering: "rgb_array" (a matplotlib drawing of the sagittal robot)
+    and "human" (the meshcat viewer of the viz package, started at the first frame).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"],
