@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from standup.humanoids.drives import rotor_inertia as drive_rotor_inertia
 from standup.humanoids.mapping import SIDES, LegMapping, PostureFile
 from standup.io.exceptions import InputError
 from standup.model.joints import JOINTS, LINKS
@@ -53,6 +54,8 @@ class ReducedRobot:
     reference_q: dict[str, float]  # full joint name -> rad held during the reduction
     full_total_mass: float  # kg, pin.computeTotalMass of the free-flyer full model
     sole_source: str  # how the sole plane and edges were found
+    rotor_inertia: np.ndarray | None = None  # (3,) kg m^2, the drives' reflected rotor inertia (both legs), if known
+    rotor_source: str = ""  # where it came from (``standup.humanoids.drives``)
 
 
 @dataclass
@@ -282,6 +285,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
     add_viewer_boxes(pose, segments, sides_sets, trunk_set, points, heel, toe, cfg)
     offsets = {k: mapping.legs["left"][k].offset_rad for k in JOINTS}
     lower, upper, velocity, effort = reduced_limits(pose, signs, offsets)
+    rotor, rotor_source = drive_rotor_inertia(full.model, mapping)
     joint_origins = np.array([
         [0.0, 0.0, points["ankle"][2] - sole_z],
         points["knee"] - points["ankle"],
@@ -292,7 +296,8 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
         joint_origins=joint_origins, lower=lower, upper=upper, velocity=velocity, effort=effort,
         heel_x=heel, toe_x=toe, signs=signs, offsets=offsets,
         joint_names={s: {k: mapping.legs[s][k].name for k in JOINTS} for s in SIDES},
-        reference_q=pose.ref_values, full_total_mass=float(pin.computeTotalMass(full.model)), sole_source=sole_source)
+        reference_q=pose.ref_values, full_total_mass=float(pin.computeTotalMass(full.model)), sole_source=sole_source,
+        rotor_inertia=rotor, rotor_source=rotor_source)
 
 
 def pose_at_reference(full: FullRobot, mapping: LegMapping, posture: PostureFile) -> ReferencePose:
