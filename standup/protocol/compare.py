@@ -1,27 +1,14 @@
-"""``standup compare``: several learners, several seeds, one budget, one table beside the energy optimum.
-
-Protocol: every learner trains on the same Gymnasium environment (``standup.sim.env.NaoStandUpEnv`` on
-one model and configuration) for the same budget, ``[compare] budget_steps`` environment control
-steps per run, once per seed 0..N-1. Each run's greedy/deterministic route is retimed to the 4 s
-routine (``standup.learn.resample.route_4s``), evaluated against the stock routine exactly as ``standup
-reproduce`` does (``motion_from_route`` -> ``evaluate_motion`` -> ``compare_metrics``) and checked
-with ``standup check`` (``check_route``). The table gives per learner the success rate (greedy
-rollout stood; Wilson interval), the share passing the check, the electrical-power and lost-energy
-savings over the runs that stood (mean and Student-t interval over seeds) and the wall time; the
-energy optimum (``standup optimal``) is evaluated the same way as a reference row.
-"""
+"""``standup compare``: several learners, several seeds, one budget, one table beside the energy optimum."""
 
 from __future__ import annotations
 
-import csv
-import io
 import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from standup.config.load import config_to_toml
-from standup.io.files import atomic_write_json, atomic_write_text
+from standup.io.files import atomic_write_json, atomic_write_text, csv_text
 from standup.model.route import write_route_csv
 from standup.protocol.compare_learners import LEARNERS, get_learner
 from standup.protocol.compare_stats import mean_interval, wilson_interval
@@ -132,7 +119,18 @@ def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: s
                 budget_steps: int | None = None, progress=None) -> CompareResult:
     """Train every learner on every seed 0..seeds-1 for the same budget, evaluate and check each route,
     and write table.{json,csv,md}, runs.{json,csv}, config.toml and runs/<learner>-seed<k>/ under ``out_dir``.
-    ``progress(message)`` is told about each finished run."""
+    ``progress(message)`` is told about each finished run.
+
+    Protocol: every learner trains on the same Gymnasium environment (``standup.sim.env.NaoStandUpEnv`` on
+    one model and configuration) for the same budget, ``[compare] budget_steps`` environment control
+    steps per run, once per seed 0..N-1. Each run's greedy/deterministic route is retimed to the 4 s
+    routine (``standup.learn.resample.route_4s``), evaluated against the stock routine exactly as ``standup
+    reproduce`` does (``motion_from_route`` -> ``evaluate_motion`` -> ``compare_metrics``) and checked
+    with ``standup check`` (``check_route``). The table gives per learner the success rate (greedy
+    rollout stood; Wilson interval), the share passing the check, the electrical-power and lost-energy
+    savings over the runs that stood (mean and Student-t interval over seeds) and the wall time; the
+    energy optimum (``standup optimal``) is evaluated the same way as a reference row.
+    """
     from standup.evaluate.comparison import stock_motion
     from standup.evaluate.energy import evaluate_motion
 
@@ -233,13 +231,9 @@ def table_rows(table: dict) -> list[dict]:
 
 
 def _csv(columns, rows) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow(["" if row[c] is None else (";".join(row[c]) if isinstance(row[c], list) else row[c])
-                         for c in columns])
-    return buf.getvalue()
+    """CSV text of dict rows: a missing value empty, a list joined with ';'."""
+    return csv_text(columns, (["" if row[c] is None else (";".join(row[c]) if isinstance(row[c], list) else row[c])
+                               for c in columns] for row in rows))
 
 
 def table_csv_text(table: dict) -> str:

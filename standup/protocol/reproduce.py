@@ -1,5 +1,4 @@
-"""The main job: the paper's whole protocol (calibrate, best of N, the 4 s routine, evaluation against
-the stock routine) and a report that puts our numbers beside the paper's."""
+"""The paper's whole protocol (calibrate, best of N, 4 s routine, evaluation) and a report beside its numbers."""
 
 from __future__ import annotations
 
@@ -13,9 +12,9 @@ from standup.evaluate.comparison import stock_motion, write_comparison
 from standup.evaluate.energy import motion_from_route
 from standup.evaluate.paper import paper_results
 from standup.io.files import atomic_write_json, atomic_write_text
+from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
 
-JOINTS = ("ankle", "knee", "hip")
 GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
 #: Sections that only shape the evaluation, not a learning run: left out of what the protocol
 #: fingerprints, so changing them reuses the finished runs. ([electrical] is not among them: the
