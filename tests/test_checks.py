@@ -26,7 +26,7 @@ def test_stock_crouch_to_stand_passes_every_check(model, config):
 
 
 def test_nao_postures_sit_at_their_limits_and_the_tolerance_admits_exactly_them(model, config):
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     stand, crouch = model.posture("stand"), model.posture("crouch")
     # The facts the tolerance exists for, from the URDF and the postures file:
     assert stand[1] < model.limits.lower[1] and model.limits.lower[1] - stand[1] < 1e-7
@@ -50,7 +50,7 @@ def test_route_crossing_the_knee_limit_fails_position_at_the_crossing(model, con
     assert not pos.passed and pos.joint == "knee"
     expected = np.argmin(route.q[:, 1])
     assert pos.sample == expected
-    assert pos.slack == pytest.approx(route.q[expected, 1] - position_bounds(model, config)[0][1])
+    assert pos.slack == pytest.approx(route.q[expected, 1] - position_bounds(model, config.checks)[0][1])
 
 
 def test_too_fast_route_fails_velocity_with_the_hand_computed_peak(model, config):

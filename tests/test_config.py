@@ -1,4 +1,5 @@
-"""Configuration overlay: unknown keys, wrong types and wrong signs are bad input naming the key."""
+"""Configuration: frozen typed sections equal to defaults.toml; unknown keys, wrong types and values outside
+their declared ranges are bad input naming the file and the key."""
 
 from __future__ import annotations
 
@@ -17,12 +18,14 @@ def write(tmp_path, text):
 
 def test_overlay_changes_only_the_given_key(tmp_path):
     config = load_config(write(tmp_path, "[motor.knee]\nzeta = 1.1\n"))
-    assert config["motor"]["knee"]["zeta"] == 1.1
-    assert config["motor"]["ankle"] == default_config()["motor"]["ankle"]
+    assert config.motor.knee.zeta == 1.1
+    assert config.motor.ankle == default_config().motor.ankle
+    assert config.motor.knee.omega_s == default_config().motor.knee.omega_s
 
 
 def test_integer_is_accepted_for_a_float_key(tmp_path):
-    assert load_config(write(tmp_path, "[motor.knee]\nzeta = 1\n"))["motor"]["knee"]["zeta"] == 1.0
+    zeta = load_config(write(tmp_path, "[motor.knee]\nzeta = 1\n")).motor.knee.zeta
+    assert zeta == 1.0 and isinstance(zeta, float)
 
 
 @pytest.mark.parametrize("text, words", [
@@ -42,6 +45,14 @@ def test_bad_values_name_the_key(tmp_path, text, words):
     assert "user.toml" in str(err.value)
 
 
+def load_config_text(text, tmp_path_factory=None):
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        return load_config(write(Path(tmp), text))
+
+
 def test_missing_config_file(tmp_path):
     with pytest.raises(InputError, match="no such"):
         load_config(tmp_path / "nope.toml")
@@ -49,7 +60,8 @@ def test_missing_config_file(tmp_path):
 
 def test_config_written_back_reads_the_same():
     config = default_config()
-    assert tomllib.loads(config_to_toml(config)) == config
+    assert tomllib.loads(config_to_toml(config)) == config.as_dict()
+    assert load_config_text(config_to_toml(config)) == config
 
 
 def dotted_leaves(d, prefix=""):
@@ -65,7 +77,7 @@ def test_every_number_in_the_defaults_has_a_declared_range_holding_its_default()
     from standup.config.load import CHOICES, POSTURE_KEYS, RANGES, parse_range
 
     missing, outside = [], []
-    for key, value in dotted_leaves(default_config()):
+    for key, value in dotted_leaves(default_config().as_dict()):
         if isinstance(value, bool):
             continue
         if isinstance(value, str):
@@ -90,7 +102,7 @@ def test_every_number_in_the_defaults_has_a_declared_range_holding_its_default()
                 outside.append(key)
     assert not missing, f"keys without a declared range: {missing}"
     assert not outside, f"defaults outside their declared range: {outside}"
-    stale = set(RANGES) - {k for k, _ in dotted_leaves(default_config())}
+    stale = set(RANGES) - {k for k, _ in dotted_leaves(default_config().as_dict())}
     assert not stale, f"ranges declared for keys that do not exist: {stale}"
 
 

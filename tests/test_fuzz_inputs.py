@@ -200,7 +200,7 @@ def numeric_keys() -> list[tuple[str, object]]:
                 yield from walk(v, f"{prefix}{k}.")
             else:
                 yield f"{prefix}{k}", v
-    return list(walk(default_config()))
+    return list(walk(default_config().as_dict()))
 
 
 KEYS = numeric_keys()

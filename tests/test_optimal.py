@@ -156,7 +156,7 @@ def test_solver_converges_and_every_sample_of_the_route_is_feasible(model, confi
     traj = problem.trajectory(solved.x, route.t)
     np.testing.assert_allclose(traj.q, route.q, atol=0)
     assert feasible(model, config, route.t, traj.q, traj.qd, traj.qdd)
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     assert np.all(route.q >= lo) and np.all(route.q <= hi)
 
 

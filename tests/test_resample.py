@@ -69,7 +69,7 @@ def test_a_route_that_stops_abruptly_near_the_knee_limit_is_not_overshot(model):
     src = Route(t, crouch + s[:, None] * (end - crouch))
     config = load_config()
     out = route_4s(src, model, config)
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     assert np.all(out.q >= lo) and np.all(out.q <= hi)
     knee = out.q[:, 1]
     assert knee.min() >= stand[1] - 1e-12
@@ -101,7 +101,7 @@ def test_hold_plays_the_route_at_its_learned_speed_and_holds_its_end(model):
 def test_samples_beyond_the_check_range_are_brought_inside(model):
     crouch, stand = model.posture("crouch"), model.posture("stand")
     config = load_config()
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     t = np.arange(41) * 0.05
     path = crouch + minimum_jerk(t / t[-1])[:, None] * (stand - crouch)
     path[30:36, 1] = lo[1] - 0.005  # dips 5 mrad below the knee's allowed range

@@ -97,7 +97,7 @@ def test_eq5_leaving_a_limit_gives_fail_reward(model, config):
     sim = StandUpSim(model, cfg)
     r = run_actions(sim, [action_index(0, +1)] * 200)
     assert r.done and r.outcome == "limit"
-    upper = position_bounds(model, cfg)[1][1]
+    upper = position_bounds(model, cfg.checks)[1][1]
     assert upper == pytest.approx(model.posture("crouch")[1] + cfg["checks"]["posture_tolerance_rad"])
     assert r.q[1] > upper
     assert r.reward == cfg["reward"]["fail"] == -10.0

@@ -20,14 +20,14 @@ def _swatch(rgb, opacity: float = 1.0) -> str:
 
 def legend_entries(labels: list[str], layout: str, cfg: dict) -> list[tuple[tuple, float, str]]:
     """(rgb, opacity, text) of each legend line: the robots (their routines' labels), then the markers."""
-    entries = [(tuple(cfg["robot_rgb"]), 1.0, f"{labels[0]}" + (" (white robot, left)" if len(labels) > 1 and layout == "side"
+    entries = [(tuple(cfg.robot_rgb), 1.0, f"{labels[0]}" + (" (white robot, left)" if len(labels) > 1 and layout == "side"
                                                                 else " (white robot)"))]
     for label in labels[1:]:
         where = "orange robot, right" if layout == "side" else "orange ghost"
-        entries.append((tuple(cfg["ghost_rgb"]), 1.0, f"{label} ({where})"))
-    entries += [(tuple(cfg["com_rgb"]), 1.0, "CoM, its ground projection and the rod between them"),
-                (tuple(cfg["zmp_rgb"]), 1.0, "ZMP (cone on the sole plane)"),
-                (tuple(cfg["sole_rgb"]), 1.0, "sole, heel to toe")]
+        entries.append((tuple(cfg.ghost_rgb), 1.0, f"{label} ({where})"))
+    entries += [(tuple(cfg.com_rgb), 1.0, "CoM, its ground projection and the rod between them"),
+                (tuple(cfg.zmp_rgb), 1.0, "ZMP (cone on the sole plane)"),
+                (tuple(cfg.sole_rgb), 1.0, "sole, heel to toe")]
     return entries
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from standup.config.load import declared_setting
+from standup.config.sections import Config, Viz
 from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_text
 from standup.model.route import Route
@@ -22,8 +24,7 @@ from viz.scene import (
 from viz.shapes import read_shapes
 from viz.timeline import Track, frame_times, make_track
 
-LAYOUTS = ("ghost", "side")
-_RGB_KEYS = ("robot_rgb", "ghost_rgb", "com_rgb", "zmp_rgb", "sole_rgb", "background_top_rgb", "background_bottom_rgb", "floor_rgb")
+LAYOUTS = declared_setting("viz.compare_layout").choices  # declared in standup/config/sections.py
 
 
 @dataclass
@@ -37,53 +38,39 @@ class Preview:
     rate_hz: float
     labels: list[str] = field(default_factory=list)  # the legend's name of each routine
     layout: str = "ghost"
-    viz_config: dict = field(default_factory=dict)
+    viz_config: Viz | None = None  # the [viz] section it was drawn with
 
 
-def check_viz_config(cfg: dict, source="config [viz]") -> None:
-    """Raise InputError for colours that are not three numbers in [0, 1], an opacity outside
-    (0, 1], or an unknown layout."""
-    for key in _RGB_KEYS:
-        v = cfg[key]
-        if len(v) != 3 or not all(isinstance(c, (int, float)) and 0.0 <= c <= 1.0 for c in v):
-            raise InputError(source, f"'viz.{key}' must be three numbers in [0, 1], not {v!r}")
-    if not 0.0 < cfg["ghost_opacity"] <= 1.0:
-        raise InputError(source, f"'viz.ghost_opacity' must be in (0, 1], not {cfg['ghost_opacity']!r}")
-    if cfg["compare_layout"] not in LAYOUTS:
-        raise InputError(source, f"'viz.compare_layout' must be one of {', '.join(LAYOUTS)}")
-
-
-def build_preview(vis, model, routes: list[tuple[str, Route]], config: dict, layout: str = "ghost",
+def build_preview(vis, model, routes: list[tuple[str, Route]], config: Config, layout: str = "ghost",
                   labels: list[str] | None = None) -> Preview:
     """Draw ``routes`` (one, or two to compare) with ``model``'s shapes into ``vis`` and set the
-    animation playing. All routines share one time base: frames at ``cfg['frame_rate_hz']`` up to
+    animation playing. All routines share one time base: frames at ``cfg.frame_rate_hz`` up to
     the longest routine, the shorter one holding its last posture. ``config`` is the whole
     configuration (``[viz]`` for the drawing, ``[evaluation]`` for the ZMP's derivatives). With two routines, ``layout``
     'ghost' overlays the second, translucent, on the first; 'side' puts it beside the first
     along x (the camera looks along y, so a y offset would hide one robot behind the other).
     ``labels`` name the routines in the page's legend (default: their names)."""
-    cfg = config["viz"]
-    check_viz_config(cfg)
+    cfg = config.viz  # its colours, opacity and layout were checked against their declared ranges at load
     if layout not in LAYOUTS:
         raise InputError("--layout", f"must be one of {', '.join(LAYOUTS)}")
     shapes, skipped = read_shapes(model)
     if not shapes:
         raise InputError(model.urdf_path, "has no box, cylinder or sphere visuals to draw")
-    rate = float(cfg["frame_rate_hz"])
+    rate = float(cfg.frame_rate_hz)
     times = frame_times(max(r.duration_s for _, r in routes), rate)
     tracks = [make_track(name, r, model, times, config) for name, r in routes]
     places = [Placement()]
     offsets = [0.0]
     if len(tracks) > 1:
         if layout == "side":
-            offsets = side_by_side_offsets(model, shapes, tracks, cfg["side_gap_m"])
-            tint = tuple(cfg["ghost_rgb"])
+            offsets = side_by_side_offsets(model, shapes, tracks, cfg.side_gap_m)
+            tint = tuple(cfg.ghost_rgb)
             places = [Placement(offset_x=offsets[0])] + [Placement(offset_x=o, tint=tint) for o in offsets[1:]]
         else:
             offsets = [0.0] * len(tracks)
-            ghost = Placement(tint=tuple(cfg["ghost_rgb"]), opacity=cfg["ghost_opacity"])
+            ghost = Placement(tint=tuple(cfg.ghost_rgb), opacity=cfg.ghost_opacity)
             places = [Placement()] + [ghost] * (len(tracks) - 1)
-    y_mark = marker_y(shapes, model, tracks, cfg["marker_gap_m"])
+    y_mark = marker_y(shapes, model, tracks, cfg.marker_gap_m)
     vis.delete()
     set_backdrop(vis, cfg)
     for track, place in zip(tracks, places):
@@ -91,7 +78,7 @@ def build_preview(vis, model, routes: list[tuple[str, Route]], config: dict, lay
     anim = animate(vis, {_node(t): t for t in tracks}, model, shapes, rate, y_mark)
     lo, hi = swept_box(model, shapes, tracks, offsets)
     camera = set_side_camera(vis, lo, hi, cfg)
-    vis.set_animation(anim, play=True, repetitions=int(cfg["repetitions"]))
+    vis.set_animation(anim, play=True, repetitions=int(cfg.repetitions))
     labels = list(labels) if labels is not None else [name for name, _ in routes]
     if len(labels) != len(routes):
         raise ValueError(f"{len(routes)} routes but {len(labels)} labels")

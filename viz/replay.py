@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from standup.io.exceptions import InputError
-from viz.preview import check_viz_config, write_html
+from viz.preview import write_html
 from viz.scene import (
     Placement,
     animate,
@@ -53,12 +53,11 @@ def simulated_track(record, times) -> tuple[Track, np.ndarray]:
 
 def write_replay_html(out: str | Path, model, route, record, config: dict) -> Path:
     """Write the replay as one self-contained page (atomically)."""
-    cfg = config["viz"]
-    check_viz_config(cfg)
+    cfg = config.viz
     shapes, _ = read_shapes(model)
     if not shapes:
         raise InputError(model.urdf_path, "has no box, cylinder or sphere visuals to draw")
-    rate = float(cfg["frame_rate_hz"])
+    rate = float(cfg.frame_rate_hz)
     times = frame_times(float(record.t[-1]), rate)
     sim_track, base = simulated_track(record, times)
     cmd_track = make_track("commanded", route, model, times, config)
@@ -69,13 +68,13 @@ def write_replay_html(out: str | Path, model, route, record, config: dict) -> Pa
         set_backdrop(vis, cfg)
         draw_routine(vis, "simulated", model, shapes, Placement(), cfg)
         draw_routine(vis, "commanded", model, shapes,
-                     Placement(tint=tuple(cfg["ghost_rgb"]), opacity=cfg["ghost_opacity"]), cfg)
+                     Placement(tint=tuple(cfg.ghost_rgb), opacity=cfg.ghost_opacity), cfg)
         anim = animate(vis, {"simulated": sim_track, "commanded": cmd_track}, model, shapes, rate,
-                       marker_y(shapes, model, tracks, cfg["marker_gap_m"]))
+                       marker_y(shapes, model, tracks, cfg.marker_gap_m))
         for k, (x, z, pitch) in enumerate(base):
             with anim.at_frame(vis, k) as frame:
                 frame["simulated"]["links"].set_transform(base_transform(x, z, pitch))
         lo, hi = swept_box(model, shapes, tracks, [0.0, 0.0])
         set_side_camera(vis, lo, hi, cfg)
-        vis.set_animation(anim, play=True, repetitions=int(cfg["repetitions"]))
+        vis.set_animation(anim, play=True, repetitions=int(cfg.repetitions))
         return write_html(vis, out)

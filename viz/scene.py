@@ -52,7 +52,7 @@ def shape_colour(shape: Shape, cfg: dict) -> tuple[tuple, float]:
     """(rgb, opacity) of a shape: its URDF colour, or ``robot_rgb`` when the URDF gives none
     (Pinocchio then reports opaque black, which would also vanish against the dark background)."""
     if tuple(shape.rgba) == (0.0, 0.0, 0.0, 1.0):
-        return tuple(cfg["robot_rgb"]), 1.0
+        return tuple(cfg.robot_rgb), 1.0
     return tuple(shape.rgba[:3]), float(shape.rgba[3])
 
 
@@ -102,21 +102,21 @@ def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: dict) -> 
         node.set_object(geometry, mg.MeshPhongMaterial(color=rgb_hex(rgb), opacity=opacity))
         node.set_transform(s.placement @ fix)
     y_lo, y_hi = _foot_y_extent(shapes)
-    thick = cfg["sole_thickness_m"]
+    thick = cfg.sole_thickness_m
     sole = root["sole"]
     sole.set_object(mg.Box([model.toe_x - model.heel_x, y_hi - y_lo, thick]),
-                    mg.MeshLambertMaterial(color=rgb_hex(cfg["sole_rgb"]), opacity=place.opacity))
+                    mg.MeshLambertMaterial(color=rgb_hex(cfg.sole_rgb), opacity=place.opacity))
     sole.set_transform(translation(0.5 * (model.heel_x + model.toe_x), 0.5 * (y_lo + y_hi), -0.5 * thick))
-    r = cfg["marker_radius_m"]
-    com_mat = mg.MeshLambertMaterial(color=rgb_hex(cfg["com_rgb"]), opacity=place.opacity)
+    r = cfg.marker_radius_m
+    com_mat = mg.MeshLambertMaterial(color=rgb_hex(cfg.com_rgb), opacity=place.opacity)
     root["com"].set_object(mg.Sphere(r), com_mat)
-    root["com_ground"].set_object(mg.Sphere(cfg["com_ground_radius_m"]), com_mat)
+    root["com_ground"].set_object(mg.Sphere(cfg.com_ground_radius_m), com_mat)
     # a unit-length rod, scaled to the CoM height frame by frame
-    root["com_line"].set_object(mg.Cylinder(1.0, cfg["line_radius_m"]), com_mat)
+    root["com_line"].set_object(mg.Cylinder(1.0, cfg.line_radius_m), com_mat)
     # the ZMP: a cone standing on the sole plane, tip up, drawn just in front of the CoM markers
-    h = cfg["zmp_cone_height_m"]
+    h = cfg.zmp_cone_height_m
     root["zmp"]["cone"].set_object(mg.Cylinder(h, radiusTop=0.0, radiusBottom=r),
-                                   mg.MeshLambertMaterial(color=rgb_hex(cfg["zmp_rgb"]), opacity=place.opacity))
+                                   mg.MeshLambertMaterial(color=rgb_hex(cfg.zmp_rgb), opacity=place.opacity))
     root["zmp"]["cone"].set_transform(translation(0.0, -h, 0.5 * h) @ _Y_TO_Z)
     # No static transform on animated nodes: meshcat replays the animation before the scene's
     # transforms (root first), and three.js only rewrites a value when its track changes, so a
@@ -169,9 +169,9 @@ def set_side_camera(vis, lo, hi, cfg: dict) -> dict:
     box's centre at the origin, and the camera sits straight in front of it. Returns the shift
     and the camera position (world, m).
     """
-    fov = float(cfg["camera_fov_deg"])
+    fov = float(cfg.camera_fov_deg)
     centre = 0.5 * (np.asarray(lo, float) + np.asarray(hi, float))
-    half = 0.5 * float(max(hi[0] - lo[0], hi[1] - lo[1])) * cfg["camera_margin"]
+    half = 0.5 * float(max(hi[0] - lo[0], hi[1] - lo[1])) * cfg.camera_margin
     distance = half / np.tan(np.radians(fov) / 2.0)
     shift = translation(-centre[0], 0.0, -centre[1])
     vis.set_transform(shift)
@@ -189,10 +189,10 @@ def set_backdrop(vis, cfg: dict) -> None:
     """Plain background colours and a floor under the sole plate; hide meshcat's grid (seen from
     the side its lines converge on a horizon through the robot) and axes (they would sit on the
     foot and read as markers)."""
-    vis["/Background"].set_property("top_color", [float(c) for c in cfg["background_top_rgb"]])
-    vis["/Background"].set_property("bottom_color", [float(c) for c in cfg["background_bottom_rgb"]])
+    vis["/Background"].set_property("top_color", [float(c) for c in cfg.background_top_rgb])
+    vis["/Background"].set_property("bottom_color", [float(c) for c in cfg.background_bottom_rgb])
     vis["/Axes"].set_property("visible", False)
     vis["/Grid"].set_property("visible", False)
-    size, thick = cfg["floor_size_m"], cfg["sole_thickness_m"]
-    vis["floor"].set_object(mg.Box([size, size, thick]), mg.MeshLambertMaterial(color=rgb_hex(cfg["floor_rgb"])))
+    size, thick = cfg.floor_size_m, cfg.sole_thickness_m
+    vis["floor"].set_object(mg.Box([size, size, thick]), mg.MeshLambertMaterial(color=rgb_hex(cfg.floor_rgb)))
     vis["floor"].set_transform(translation(0.0, 0.0, -1.5 * thick))

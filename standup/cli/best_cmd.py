@@ -46,7 +46,7 @@ def record_selection(result, choice: dict, config: dict, notes: list[str]) -> No
     doc = json.loads((out / BEST_JSON).read_text())
     doc.update({"winner_run": record["run"], "winner_seed": record["seed"], "winner_reward": record["reward"],
                 "winner_outcome": record["outcome"],
-                "selection": ("highest reward passing standup check" if config["reproduce"]["require_check"]
+                "selection": ("highest reward passing standup check" if config.reproduce.require_check
                               else "highest reward"),
                 "paper_pick_run": choice["paper_pick"]["run"], "paper_pick_reward": choice["paper_pick"]["reward"],
                 "winner_check": {"passed": choice["passed"], "failed": choice["failed"]},
@@ -60,12 +60,10 @@ def run(args) -> int:
     from standup.io.files import locked_out_dir
     from standup.model.sagittal import SagittalModel
     from standup.protocol.calibration import load_best_params, run_best
-    from standup.sim.step import check_sim_config
 
     stop_on_sigterm()
     doc = load_best_params(args.params)
     config = load_config(args.config)
-    check_sim_config(config, args.config or "defaults")
     check_option("--runs", args.runs, "calibration.best_runs")
     check_workers("--workers", args.workers, config)
     model = SagittalModel(args.urdf)

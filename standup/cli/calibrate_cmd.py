@@ -41,11 +41,9 @@ def run(args) -> int:
     from standup.model.sagittal import SagittalModel
     from standup.protocol.calibration import run_calibration
     from standup.protocol.grid import PARAMETERS, load_grid
-    from standup.sim.step import check_sim_config
 
     stop_on_sigterm()
     config = load_config(args.config)
-    check_sim_config(config, args.config or "defaults")
     check_option("--runs", args.runs, "calibration.runs")
     check_workers("--workers", args.workers, config)
     grid = load_grid(args.grid, config)

@@ -20,7 +20,7 @@ def load_and_check(route_path, urdf=None, config_path=None):
     """(route, model, config, report) of a route file, read leniently so bad data fails a check."""
     config = load_config(config_path)
     model = SagittalModel(urdf)
-    route = read_route_csv(route_path, strict=False, limits=config["limits"])
+    route = read_route_csv(route_path, strict=False, limits=config.limits)
     return route, model, config, check_route(route, model, config)
 
 

@@ -29,7 +29,7 @@ def run(args) -> int:
     if args.out:
         refuse_existing_file(args.out, args.force)
         refuse_existing_file(Path(args.out).with_suffix(".fit.png"), args.force)
-    log = read_sensor_log(args.log, config["limits"])
+    log = read_sensor_log(args.log, config.limits)
     with tqdm(total=len(JOINTS), desc="identify", unit="joint", file=sys.stderr, leave=False) as bar:
         fits = identify_log(log, config, progress=lambda _: bar.update())
     print(f"{'joint':<6} {'omega_s':>10} {'zeta':>8} {'2 zeta w s':>10} {'rms rad':>10} {'fit %':>7} {'se w %':>7} "
@@ -40,10 +40,10 @@ def run(args) -> int:
     if fits and fits[0].gaps:
         print(f"{fits[0].gaps} gap(s) in the log: {fits[0].excluded} sample(s) after them left out of the fit",
               file=sys.stderr)
-    loose = [f.joint for f in fits if max(f.omega_rel_std, f.zeta_rel_std) > config["identify"]["warn_relative_error"]]
+    loose = [f.joint for f in fits if max(f.omega_rel_std, f.zeta_rel_std) > config.identify.warn_relative_error]
     if loose:
         print(f"warning: w and zeta of {', '.join(loose)} are poorly determined by this log (standard error above "
-              f"{100 * config['identify']['warn_relative_error']:g} %); 2 zeta w is still reliable. Excite faster "
+              f"{100 * config.identify.warn_relative_error:g} %); 2 zeta w is still reliable. Excite faster "
               "motion (robot held in the air) or sample faster.", file=sys.stderr)
     text = motor_toml(fits, args.log)
     if args.out:

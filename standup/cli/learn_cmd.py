@@ -26,14 +26,12 @@ def run(args) -> int:
     from standup.learn.qlambda import learn
     from standup.learn.run_files import write_run
     from standup.model.sagittal import SagittalModel
-    from standup.sim.step import check_sim_config
 
     config = load_config(args.config)
-    check_sim_config(config, args.config or "defaults")
     check_option("--episodes", args.episodes, "learning.episodes")
     check_option("--seed", args.seed, "calibration.seed")
     model = SagittalModel(args.urdf)
-    episodes = args.episodes if args.episodes is not None else config["learning"]["episodes"]
+    episodes = args.episodes if args.episodes is not None else config.learning.episodes
     # Refused before learning if --out holds anything; written into a sibling, renamed when complete.
     with staged_out_dir(args.out, args.force) as stage:
         with tqdm(total=episodes, unit="ep", desc=f"learn seed {args.seed}", file=sys.stderr,

@@ -84,7 +84,7 @@ def run(args) -> int:
             raise InputError(out, "is a directory; --html needs a file name")
         if out.exists() and not args.force:
             raise InputError(out, "already exists; choose another --html or pass --force")
-    layout = args.layout or config["viz"]["compare_layout"]
+    layout = args.layout or config.viz.compare_layout
 
     import viz  # lazily: standup never imports viz at module level
 
@@ -104,7 +104,7 @@ def run(args) -> int:
             print(f"meshcat preview at {session.url}  (Ctrl-C to stop)", flush=True)
             from viz.overlay import legend_entries
 
-            for _, _, text in legend_entries(labels, preview.layout, config["viz"]):
+            for _, _, text in legend_entries(labels, preview.layout, config.viz):
                 print(f"  {text}", file=sys.stderr)
             if not args.no_open:
                 webbrowser.open(session.url, new=2)

@@ -81,9 +81,9 @@ def run(args) -> int:
     reduced = reduce_humanoid(full, mapping, posture, config)
     document = urdf_bytes(reduced)
     postures, notes = derive_postures(com_function(document), reduced.lower, reduced.upper, reduced.heel_x,
-                                      reduced.toe_x, posture.sagittal, config["reduce"], source=posture.source)
+                                      reduced.toe_x, posture.sagittal, config.reduce, source=posture.source)
     atomic_write_bytes(out, document)
-    atomic_write_text(side_file, postures_text(reduced, postures, notes, config["reduce"]))
+    atomic_write_text(side_file, postures_text(reduced, postures, notes, config.reduce))
     model = SagittalModel(out)  # the written files must load as a sagittal model
     print(f"Reduced {reduced.name} ({urdf}) -> {out} and {side_file}")
     print(f"Total mass {model.total_mass:.4f} kg (full model {reduced.full_total_mass:.4f} kg); sole from x = "

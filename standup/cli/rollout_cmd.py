@@ -26,13 +26,11 @@ def run(args) -> int:
     from standup.learn.resample import route_4s
     from standup.model.route import write_route_csv
     from standup.model.sagittal import SagittalModel
-    from standup.sim.step import check_sim_config
 
     q_path = Path(args.q_table)
     beside = q_path.with_name("config.toml")
     config_path = args.config or (str(beside) if beside.is_file() else None)
     config = load_config(config_path)
-    check_sim_config(config, config_path or "defaults")
     model = SagittalModel(args.urdf)
     policy = Policy.load(q_path, model, config)  # exit 2 on a mismatched binning, before writing anything
     out = prepare_out_dir(args.out, args.force, marker=MARKER)

@@ -71,8 +71,8 @@ def run(args) -> int:
         return 0
     if args.record:
         check_new_log_path(args.record, args.force)  # before anything connects or moves
-    c = config["send"]
-    session = robot_client.connect(address, c["connect_timeout_s"])
+    c = config.send
+    session = robot_client.connect(address, c.connect_timeout_s)
     writer = stream = sampler = None
     phase = "the move to the start posture"
     started = None
@@ -83,7 +83,7 @@ def run(args) -> int:
                 stream = robot_client.LogStream(plan.record_keys, writer)
                 sampler = robot_client.start_sampler(plan)
             print(f"connected to {address}; going to {plan.posture}", file=sys.stderr)
-            robot_client.go_to_start(session, plan, c["start_tolerance_rad"])
+            robot_client.go_to_start(session, plan, c.start_tolerance_rad)
             print(f"playing {route.duration_s:.3f} s routine", file=sys.stderr)
             phase = "the routine"
 
@@ -99,7 +99,7 @@ def run(args) -> int:
             if stream is not None:
                 stream.finish()
     except KeyboardInterrupt:
-        stopped = robot_client.stop_robot(session, plan.call["names"], c["stop_timeout_s"])
+        stopped = robot_client.stop_robot(session, plan.call["names"], c.stop_timeout_s)
         _finish(writer, stream)
         at = f" {time.monotonic() - started:.2f} s into the routine" if started else f" during {phase}"
         print(f"standup send: interrupted{at}; {stopped}; {_kept(writer, stream)}", file=sys.stderr)
@@ -113,7 +113,7 @@ def run(args) -> int:
         robot_client.abandon(session)
         return EXIT_LINK_LOST
     except OSError as exc:  # the log could not be written (a full disk, a vanished directory)
-        stopped = robot_client.stop_robot(session, plan.call["names"], c["stop_timeout_s"])
+        stopped = robot_client.stop_robot(session, plan.call["names"], c.stop_timeout_s)
         with contextlib.suppress(OSError):
             _finish(writer, stream)
         print(f"standup send: error: {args.record}: cannot write the sensor log ({exc.strerror or exc}); {stopped}; "

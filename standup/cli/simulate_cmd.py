@@ -29,8 +29,8 @@ def _load_route(spec: str, model, config):
     if spec == "stock":
         from standup.evaluate.routines import stock_routine
 
-        ev = config["evaluation"]
-        return stock_routine(model, ev["routine_duration_s"], ev["dt_s"])
+        ev = config.evaluation
+        return stock_routine(model, ev.routine_duration_s, ev.dt_s)
     return read_route_csv(spec)
 
 

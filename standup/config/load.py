@@ -28,6 +28,7 @@ ORDERED: list[tuple[str, str]] = [
     ("identify.omega_min_s", "identify.omega_max_s"),
     ("identify.zeta_min", "identify.zeta_max"),
     ("learning.epsilon_min", "learning.epsilon_start"),
+    ("sim.control_dt_s", "sim.episode_timeout_s"),  # an episode is at least one control step
 ]
 
 #: Longest string value (characters) of any key.

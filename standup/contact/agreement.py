@@ -44,7 +44,7 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
     cmd_err = q - record.command
     ref_err = q - record.q_ref
     rnea = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
-    rotor = config["simulate"]["rotor_inertia_kg_m2"] * qdd
+    rotor = config.simulate["rotor_inertia_kg_m2"] * qdd
     d_tau = tau - (rnea + rotor)
     zmp_sim = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     contact = record.normal_force > 0
@@ -55,7 +55,7 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
     d_cop_sim = np.abs(record.cop_x[contact] - zmp_sim[contact])
     d_cop_eval = np.abs(cop_route[both] - zmp_eval[both])
     complete = bool(t[-1] >= route.duration_s - 1e-9)
-    mj = power_metrics(t[in_route], tau[in_route], qd[in_route], config["evaluation"]["power_std_of"])
+    mj = power_metrics(t[in_route], tau[in_route], qd[in_route], config.evaluation.power_std_of)
     ours = ev.metrics
     energy = {"window_s": [0.0, float(t[in_route][-1])], "complete": complete, "total": {}, "joints": {}}
     for k in ENERGY_KEYS:

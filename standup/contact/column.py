@@ -29,10 +29,10 @@ def mujoco_column(model, config: dict, learned_route, out_dir: str | Path, notes
     from standup.io.files import prepare_out_dir
     from standup.optimal.column import solve_optimal_route
 
-    ev = config["evaluation"]
-    routes = {"stock": stock_routine(model, ev["routine_duration_s"], ev["dt_s"]), "learned": learned_route}
+    ev = config.evaluation
+    routes = {"stock": stock_routine(model, ev.routine_duration_s, ev.dt_s), "learned": learned_route}
     try:
-        routes["optimal"] = solve_optimal_route(model, config, ev["routine_duration_s"])
+        routes["optimal"] = solve_optimal_route(model, config, ev.routine_duration_s)
     except (CheckFailed, InputError) as exc:
         notes.append(f"no optimal routine in the MuJoCo column: {exc}")
     column = {"available": True, "routines": {}}

@@ -40,7 +40,7 @@ def summary_dict(model, route_path, record, verdict, agreement: dict, config: di
                   "saturated_share": _per_joint(np.mean(np.abs(record.tau) >= record.limit * (1 - 1e-9), axis=0)),
                   "min_torque_limit_nm": _per_joint(record.limit.min(axis=0))},
         "engine": _engine(),
-        "simulate": dict(config["simulate"]),
+        "simulate": dict(config.simulate),
     }
 
 
@@ -105,10 +105,10 @@ def write_figure(path: Path, model, record, verdict, evaluation, zmp_sim, lift_t
 def write_outputs(out: Path, model, route_path, record, verdict, agreement: dict, evaluation, zmp_sim,
                   config: dict) -> dict:
     """Write simulation.csv, summary.json and the figure into ``out``; returns the summary."""
-    sim = config["simulate"]
-    stride = int(round(sim["record_dt_s"] / sim["servo_period_s"]))
+    sim = config.simulate
+    stride = int(round(sim.record_dt_s / sim.servo_period_s))
     atomic_write_text(out / "simulation.csv", simulation_csv_text(record, stride))
     summary = summary_dict(model, route_path, record, verdict, agreement, config)
     atomic_write_json(out / "summary.json", summary)
-    write_figure(out / FIGURE, model, record, verdict, evaluation, zmp_sim, sim["lift_threshold_m"])
+    write_figure(out / FIGURE, model, record, verdict, evaluation, zmp_sim, sim.lift_threshold_m)
     return summary

@@ -113,14 +113,14 @@ def build_contact_model(model, config: dict) -> ContactModel:
     the planar floating base and the sole box from the URDF's heel to toe frames; one servo
     actuator per joint (gains and torque limits are set each step by ``standup.contact.servo``)."""
     mujoco = require_mujoco()
-    sim = config["simulate"]
-    spec = new_spec(sim["timestep_s"], model.gravity_m_s2)
-    add_floor(spec, sim["friction"])
+    sim = config.simulate
+    spec = new_spec(sim.timestep_s, model.gravity_m_s2)
+    add_floor(spec, sim.friction)
     foot = spec.worldbody.add_body(name=LINK_BODIES[0])
     add_planar_base(foot)
     set_inertia(foot, *model.link_inertia(0))
-    add_sole_box(foot, model.heel_x, model.toe_x, sim["sole_box_height_m"], sim["sole_box_width_m"], sim["friction"],
-                 sim["contact_timeconst_s"])
+    add_sole_box(foot, model.heel_x, model.toe_x, sim.sole_box_height_m, sim.sole_box_width_m, sim.friction,
+                 sim.contact_timeconst_s)
     parent = foot
     ff = model.ff_model
     for k, name in enumerate(model.joint_names):

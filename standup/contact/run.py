@@ -45,17 +45,13 @@ class SimulationRecord:
 
 
 def check_simulate_config(config: dict) -> None:
-    """InputError for [simulate] values the run cannot take (steps that do not nest, a fraction)."""
-    sim = config["simulate"]
-    dt, period = sim["timestep_s"], sim["servo_period_s"]
-    if not 5e-5 - 1e-12 <= dt <= 1e-3 + 1e-12:
-        raise InputError("config", f"'simulate.timestep_s' must be in [5e-05, 0.001] s, not {dt}")
-    for key, step, base in (("servo_period_s", period, dt), ("record_dt_s", sim["record_dt_s"], period)):
+    """InputError for [simulate] steps that do not nest (each key's own range is checked at load)."""
+    sim = config.simulate
+    dt, period = sim.timestep_s, sim.servo_period_s
+    for key, step, base in (("servo_period_s", period, dt), ("record_dt_s", sim.record_dt_s, period)):
         ratio = step / base
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
             raise InputError("config", f"'simulate.{key}' must be a whole multiple of {base} s")
-    if not 0 < sim["fall_com_height_fraction"] < 1:
-        raise InputError("config", "'simulate.fall_com_height_fraction' must be in (0, 1)")
 
 
 def commands_at(route: Route, t) -> np.ndarray:
@@ -76,10 +72,10 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
     toppled)."""
     mujoco = require_mujoco()
     check_simulate_config(config)
-    sim = config["simulate"]
+    sim = config.simulate
     cm = build_contact_model(model, config)
     mj, data = cm.model, mujoco.MjData(cm.model)
-    period = float(sim["servo_period_s"])
+    period = float(sim.servo_period_s)
     substeps = int(round(period / mj.opt.timestep))
     jq = cm.joint_qpos
     q0 = route.q[0]
@@ -88,10 +84,10 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
     # start in the servos' static deflection under gravity, foot fixed (no drop at the first step)
     data.qpos[jq] = q0 - model.gravity_torques(q0) / servo.kp
     data.ctrl[:3] = servo.setpoint()
-    for _ in range(int(round(sim["preroll_s"] / period))):
+    for _ in range(int(round(sim.preroll_s / period))):
         servo.set_limit(mj, data.qvel[3:6])
         mujoco.mj_step(mj, data, substeps)
-    n = int(np.ceil((route.duration_s + sim["settle_s"]) / period - 1e-9)) + 1
+    n = int(np.ceil((route.duration_s + sim.settle_s) / period - 1e-9)) + 1
     t = np.arange(n) * period
     command = commands_at(route, t)
     com_cmd_z = np.array([model.com(c)[1] for c in command])
@@ -116,7 +112,7 @@ def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
         for setpoint in setpoints[1:]:
             data.ctrl[:3] = setpoint
             mujoco.mj_step(mj, data)
-        if abs(base[2]) > sim["fall_pitch_rad"]:
+        if abs(base[2]) > sim.fall_pitch_rad:
             stopped, last = True, k + 1
             break
     keep = slice(0, last)

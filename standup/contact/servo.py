@@ -22,11 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from standup.io.exceptions import InputError
 from standup.model.envelope import TorqueSpeedEnvelope
 from standup.model.motor import MotorModel
-
-ENVELOPE_CHOICES = ("auto", "on", "off")
 
 
 def envelope_for(model, config: dict) -> tuple[TorqueSpeedEnvelope | None, str]:
@@ -35,16 +32,13 @@ def envelope_for(model, config: dict) -> tuple[TorqueSpeedEnvelope | None, str]:
     ``[electrical]`` motors behind their gear (within ``envelope_match_fraction``), i.e. the URDF
     describes those motors (NAO); a reduced Talos or Romeo has other motors, so only its URDF
     effort limits apply."""
-    mode = config["simulate"]["torque_speed_envelope"]
-    if mode not in ENVELOPE_CHOICES:
-        raise InputError("config", f"'simulate.torque_speed_envelope' must be one of {', '.join(ENVELOPE_CHOICES)}, "
-                                   f"not {mode!r}")
+    mode = config.simulate.torque_speed_envelope
     if mode == "off":
         return None, "off ([simulate] torque_speed_envelope)"
     env = TorqueSpeedEnvelope.from_config(config)
     if mode == "on":
         return env, "on ([simulate] torque_speed_envelope)"
-    tol = config["simulate"]["envelope_match_fraction"]
+    tol = config.simulate.envelope_match_fraction
     match = np.all(np.abs(model.limits.velocity / env.no_load_speed_rad_s - 1.0) <= tol)
     if match:
         return env, (f"on: the URDF velocity limits are the [electrical] motors' no-load speed "
@@ -57,12 +51,12 @@ class Servo:
     """The three joint servos (ankle, knee, hip) of one simulation."""
 
     def __init__(self, model, config: dict, q0, timestep_s: float):
-        sim = config["simulate"]
+        sim = config.simulate
         self.motor = MotorModel.from_config(config, timestep_s)
-        w = 2.0 * np.pi * sim["servo_bandwidth_hz"]
+        w = 2.0 * np.pi * sim.servo_bandwidth_hz
         inertia = np.diag(model.mass_matrix(np.asarray(q0, float)))
         self.kp = inertia * w**2                                  # N m / rad
-        self.kd = 2.0 * sim["servo_damping_ratio"] * inertia * w  # N m s / rad
+        self.kd = 2.0 * sim.servo_damping_ratio * inertia * w  # N m s / rad
         self.effort = np.asarray(model.limits.effort, float)
         self.envelope, self.envelope_note = envelope_for(model, config)
         self.q_ref = np.asarray(q0, float).copy()

@@ -35,10 +35,10 @@ def judge(record, model, config: dict) -> Verdict:
       from the model's Stand posture (not judged when the run stopped at a fall);
     * stood: none of these.
     """
-    sim = config["simulate"]
+    sim = config.simulate
     heel_lift = record.heel_z - record.heel_z[0]
     toe_lift = record.toe_z - record.toe_z[0]
-    flat = (heel_lift <= sim["lift_threshold_m"]) & (toe_lift <= sim["lift_threshold_m"])
+    flat = (heel_lift <= sim.lift_threshold_m) & (toe_lift <= sim.lift_threshold_m)
     slide = np.abs(record.base[:, 0] - record.base[0, 0])
     com_ratio = record.com[:, 1] / record.com_cmd_z
     stand_error = np.abs(record.q[-1] - model.posture("stand"))
@@ -53,24 +53,24 @@ def judge(record, model, config: dict) -> Verdict:
         "stopped_early": bool(record.stopped_early),
     }
     reasons = {}
-    if record.stopped_early or m["max_foot_pitch_rad"] > sim["fall_pitch_rad"]:
-        at = float(record.t[np.argmax(np.abs(record.base[:, 2]) > sim["fall_pitch_rad"])])
-        reasons["fell"] = f"the foot pitched past {sim['fall_pitch_rad']} rad at t = {at:.3f} s"
-    elif m["min_com_height_ratio"] < sim["fall_com_height_fraction"]:
-        at = float(record.t[np.argmax(com_ratio < sim["fall_com_height_fraction"])])
+    if record.stopped_early or m["max_foot_pitch_rad"] > sim.fall_pitch_rad:
+        at = float(record.t[np.argmax(np.abs(record.base[:, 2]) > sim.fall_pitch_rad)])
+        reasons["fell"] = f"the foot pitched past {sim.fall_pitch_rad} rad at t = {at:.3f} s"
+    elif m["min_com_height_ratio"] < sim.fall_com_height_fraction:
+        at = float(record.t[np.argmax(com_ratio < sim.fall_com_height_fraction)])
         reasons["fell"] = (f"the CoM sank to {m['min_com_height_ratio']:.2f} of the commanded height at t = {at:.3f} s "
                            "(the servos could not hold the posture)")
     lift = max(m["max_heel_lift_m"], m["max_toe_lift_m"])
-    if lift > sim["lift_threshold_m"]:
+    if lift > sim.lift_threshold_m:
         edge = "heel" if m["max_heel_lift_m"] >= m["max_toe_lift_m"] else "toe"
         series = heel_lift if edge == "heel" else toe_lift
-        at = float(record.t[np.argmax(series > sim["lift_threshold_m"])])
-        reasons["tipped"] = f"the {edge} lifted {lift * 1000:.1f} mm (first above {sim['lift_threshold_m'] * 1000:g} mm at t = {at:.3f} s)"
-    if m["max_flat_slide_m"] > sim["slip_threshold_m"]:
+        at = float(record.t[np.argmax(series > sim.lift_threshold_m)])
+        reasons["tipped"] = f"the {edge} lifted {lift * 1000:.1f} mm (first above {sim.lift_threshold_m * 1000:g} mm at t = {at:.3f} s)"
+    if m["max_flat_slide_m"] > sim.slip_threshold_m:
         reasons["slipped"] = f"the flat foot slid {m['max_flat_slide_m'] * 1000:.1f} mm along the floor"
     worst = int(np.argmax(stand_error))
-    if stand_error[worst] > sim["stand_tolerance_rad"] and not record.stopped_early:
+    if stand_error[worst] > sim.stand_tolerance_rad and not record.stopped_early:
         reasons["short"] = (f"the routine stops short of Stand: the {model.joint_names[worst]} ends "
-                            f"{stand_error[worst]:.3f} rad from it (tolerance {sim['stand_tolerance_rad']} rad)")
+                            f"{stand_error[worst]:.3f} rad from it (tolerance {sim.stand_tolerance_rad} rad)")
     name = next((v for v in VERDICTS if v in reasons), "stood")
     return Verdict(name, m, [reasons[v] for v in VERDICTS if v in reasons])

@@ -142,7 +142,7 @@ def judged_times(t: np.ndarray, cycle_s: float) -> np.ndarray:
 def exact_motion(route: Route, model, config: dict, between_samples: bool = True) -> ExactMotion:
     """The route's exact motion (see ExactMotion) with its torques and ground wrench, computed once
     for every check that judges derivatives; ``between_samples`` False: at the samples only."""
-    t = judged_times(route.t, config["checks"]["cycle_s"]) if between_samples else route.t
+    t = judged_times(route.t, config.checks.cycle_s) if between_samples else route.t
     q, v, a = spline_derivatives(route.t, route.q, t)
     row = np.searchsorted(route.t, t + 1e-12, side="right") - 1
     tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
@@ -152,26 +152,26 @@ def exact_motion(route: Route, model, config: dict, between_samples: bool = True
 
 def effort_check(motion: ExactMotion, model, config: dict) -> CheckResult:
     """|RNEA torque| of the exact motion within ``effort_limit_fraction`` x the URDF effort."""
-    c = config["checks"]
+    c = config.checks
     tau = motion.tau
-    emax = model.limits.effort * c["effort_limit_fraction"]
+    emax = model.limits.effort * c.effort_limit_fraction
     return _result("effort", emax - np.abs(tau), np.abs(tau), np.broadcast_to(emax, tau.shape), motion.t,
-                   model.joint_names, "N m", f"|RNEA torque| within {c['effort_limit_fraction']:g} x URDF effort",
+                   model.joint_names, "N m", f"|RNEA torque| within {c.effort_limit_fraction:g} x URDF effort",
                    rows=motion.row)
 
 
 def zmp_check(motion: ExactMotion, model, config: dict) -> CheckResult:
     """The exact motion's ZMP at least ``zmp_margin_m`` inside the sole, the feet on the ground."""
-    c = config["checks"]
+    c = config.checks
     t, wrench = motion.t, motion.wrench
     fz = wrench[:, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         zmp = np.where(fz > 0, -wrench[:, 4] / fz, np.nan)
     margin = np.where(fz > 0, model.zmp_margin(zmp), -np.inf)
-    slack = margin - c["zmp_margin_m"]
-    res = _result("zmp", slack, margin, np.full_like(margin, c["zmp_margin_m"]), t, model.joint_names, "m",
+    slack = margin - c.zmp_margin_m
+    res = _result("zmp", slack, margin, np.full_like(margin, c.zmp_margin_m), t, model.joint_names, "m",
                   f"ZMP's distance inside the sole [{model.heel_x:.4f}, {model.toe_x:.4f}] m at least "
-                  f"{c['zmp_margin_m']} m", rows=motion.row)
+                  f"{c.zmp_margin_m} m", rows=motion.row)
     k = int(np.argmin(slack))
     res.detail += f" (ZMP x = {zmp[k]:.4f} m)"
     if not np.all(fz > 0):
@@ -201,25 +201,25 @@ MOTION_CHECKS = {"effort": effort_check, "zmp": zmp_check, "torque_speed": torqu
 
 def end_check(route: Route, model, config: dict) -> CheckResult:
     """The last sample within ``end_tolerance_rad`` of ``end_posture`` at every joint."""
-    c = config["checks"]
+    c = config.checks
     names = model.joint_names
-    goal = model.posture(c["end_posture"])
+    goal = model.posture(c.end_posture)
     last = route.q[-1]
     if not np.isfinite(last).all():
         return CheckResult("end", False, "last sample is not finite", sample=len(route) - 1)
     dev = np.abs(last - goal)
     j = int(np.argmax(dev))
-    ok = bool(dev[j] <= c["end_tolerance_rad"])
-    return CheckResult("end", ok, f"last sample is {dev[j]:.3g} rad from {c['end_posture']} at the {names[j]} "
-                       f"(allowed {c['end_tolerance_rad']:.3g})", float(last[j]), float(goal[j]),
-                       float(c["end_tolerance_rad"] - dev[j]), "rad", len(route) - 1,
+    ok = bool(dev[j] <= c.end_tolerance_rad)
+    return CheckResult("end", ok, f"last sample is {dev[j]:.3g} rad from {c.end_posture} at the {names[j]} "
+                       f"(allowed {c.end_tolerance_rad:.3g})", float(last[j]), float(goal[j]),
+                       float(c.end_tolerance_rad - dev[j]), "rad", len(route) - 1,
                        float(route.t[-1]), names[j])
 
 
 def duration_check(route: Route, config: dict) -> CheckResult:
     """The route lasts between ``min_duration_s`` and ``max_duration_s``."""
-    c = config["checks"]
-    lo, hi = c["min_duration_s"], c["max_duration_s"]
+    c = config.checks
+    lo, hi = c.min_duration_s, c.max_duration_s
     d = float(route.t[-1] - route.t[0])
     if not np.isfinite(d):
         return CheckResult("duration", False, "duration is not finite", unit="s")
@@ -231,13 +231,13 @@ def duration_check(route: Route, config: dict) -> CheckResult:
 
 
 def check_route(route: Route, model, config: dict) -> CheckReport:
-    """Run every check on ``route`` with ``model`` (a SagittalModel) and ``config['checks']``.
+    """Run every check on ``route`` with ``model`` (a SagittalModel) and ``config.checks``.
 
     A route with non-finite values or time that does not increase fails those checks, and the
     checks that need clean data (derivatives, torques, ZMP) are reported as not evaluated; a route
     whose duration is out of range is judged at its samples only (no unbounded work from a small file).
     Torques and the ZMP are judged on the exact motion through the samples (``exact_motion``)."""
-    c = config["checks"]
+    c = config.checks
     names = model.joint_names
     t, q = route.t, route.q
     results: dict[str, CheckResult] = {}
@@ -251,39 +251,39 @@ def check_route(route: Route, model, config: dict) -> CheckReport:
         results["finite"] = CheckResult("finite", True, "every value is finite")
 
     steps = np.diff(t)
-    time_ok = bool(np.isfinite(t).all() and abs(t[0]) <= c["time_origin_tolerance_s"] and np.all(steps > 0))
+    time_ok = bool(np.isfinite(t).all() and abs(t[0]) <= c.time_origin_tolerance_s and np.all(steps > 0))
     if time_ok:
         results["time"] = CheckResult("time", True, f"time starts at 0 and increases ({len(t)} samples, "
                                       f"{route.duration_s:.3f} s)", worst=float(steps.min()), unit="s")
     else:
         with np.errstate(invalid="ignore"):
             bad = np.flatnonzero(~(steps > 0))
-        if abs(t[0]) > c["time_origin_tolerance_s"] or not np.isfinite(t[0]):
+        if abs(t[0]) > c.time_origin_tolerance_s or not np.isfinite(t[0]):
             detail, i = f"time starts at {_plain(t[0]):g} s, not 0", 0
         else:
             i = int(bad[0]) + 1
             detail = f"time does not increase at sample {i} ({_plain(t[i - 1]):g} s then {_plain(t[i]):g} s)"
         results["time"] = CheckResult("time", False, detail, sample=i, time_s=_plain(t[i]), unit="s")
 
-    start = model.posture(c["start_posture"])
+    start = model.posture(c.start_posture)
     if np.isfinite(q[0]).all():
         dev = np.abs(q[0] - start)
         j = int(np.argmax(dev))
-        ok = bool(dev[j] <= c["start_tolerance_rad"])
+        ok = bool(dev[j] <= c.start_tolerance_rad)
         results["start"] = CheckResult(
-            "start", ok, f"first sample is {dev[j]:.3g} rad from {c['start_posture']} at the {names[j]} "
-            f"(allowed {c['start_tolerance_rad']:.3g})", float(q[0, j]), float(start[j]),
-            float(c["start_tolerance_rad"] - dev[j]), "rad", 0, _plain(t[0]), names[j])
+            "start", ok, f"first sample is {dev[j]:.3g} rad from {c.start_posture} at the {names[j]} "
+            f"(allowed {c.start_tolerance_rad:.3g})", float(q[0, j]), float(start[j]),
+            float(c.start_tolerance_rad - dev[j]), "rad", 0, _plain(t[0]), names[j])
     else:
         results["start"] = CheckResult("start", False, "first sample is not finite", sample=0, time_s=_plain(t[0]))
 
     if np.isfinite(q).all():
-        lo, hi = position_bounds(model, config)
+        lo, hi = position_bounds(model, config.checks)
         slack = np.minimum(q - lo, hi - q)
         near_upper = (hi - q) < (q - lo)
         limits = np.where(near_upper, hi, lo) * np.ones_like(q)
         results["position"] = _result("position", slack, q, limits, t, names, "rad",
-                                      f"joint range (URDF limits less {c['joint_limit_margin_rad']} rad)")
+                                      f"joint range (URDF limits less {c.joint_limit_margin_rad} rad)")
     else:
         results["position"] = CheckResult("position", False, "not evaluated: non-finite angles")
 
@@ -296,11 +296,11 @@ def check_route(route: Route, model, config: dict) -> CheckReport:
             results[name] = CheckResult(name, False, "not evaluated: the data is not finite and increasing in time")
     else:
         step_v = step_velocities(t, q)
-        vmax = model.limits.velocity * c["velocity_limit_fraction"]
+        vmax = model.limits.velocity * c.velocity_limit_fraction
         results["velocity"] = _result("velocity", vmax - np.abs(step_v), np.abs(step_v),
                                       np.broadcast_to(vmax, step_v.shape), t, names, "rad/s",
                                       f"|velocity| from sample to sample within "
-                                      f"{c['velocity_limit_fraction']:g} x URDF limit")
+                                      f"{c.velocity_limit_fraction:g} x URDF limit")
         # Between the samples only when the duration is in range: no unbounded grid from a small file.
         between = results["duration"].passed
         motion = exact_motion(route, model, config, between_samples=between)

@@ -29,11 +29,11 @@ def is_route_csv(path: str | Path) -> bool:
 
 def stock_motion(model, config: dict):
     """The reconstructed stock routine (minimum-jerk Crouch -> Stand) as a Motion."""
-    ev = config["evaluation"]
-    route = stock_routine(model, ev["routine_duration_s"], ev["dt_s"])
+    ev = config.evaluation
+    route = stock_routine(model, ev.routine_duration_s, ev.dt_s)
     motion = motion_from_route(route, config, "stock")
     motion.notes.append("stock: NAO's Crouch -> Stand interpolation reconstructed (minimum jerk over "
-                        f"{ev['routine_duration_s']} s); Aldebaran's recorded trajectory is not available")
+                        f"{ev.routine_duration_s} s); Aldebaran's recorded trajectory is not available")
     return motion
 
 
@@ -52,9 +52,9 @@ def stock_reconstructions(model, config: dict) -> dict:
     ``[evaluation] routine_duration_s`` at ``dt_s``."""
     from standup.evaluate.routines import VIA_POSTURE, via_posture_routine
 
-    ev = config["evaluation"]
-    out = {"minimum_jerk": stock_routine(model, ev["routine_duration_s"], ev["dt_s"])}
-    out["via_standinit"] = (via_posture_routine(model, VIA_POSTURE, ev["routine_duration_s"], ev["dt_s"])
+    ev = config.evaluation
+    out = {"minimum_jerk": stock_routine(model, ev.routine_duration_s, ev.dt_s)}
+    out["via_standinit"] = (via_posture_routine(model, VIA_POSTURE, ev.routine_duration_s, ev.dt_s)
                             if VIA_POSTURE in model.postures else None)
     return out
 
@@ -120,7 +120,7 @@ def load_motion(spec: str | Path, model, config: dict, label: str | None = None,
     label = label or path.stem
     try:
         if is_route_csv(path):
-            return motion_from_route(read_route_csv(path, limits=config["limits"]), config, label)
+            return motion_from_route(read_route_csv(path, limits=config.limits), config, label)
         if read_log is None:
             raise InputError(path, f"not a route CSV (header {','.join(ROUTE_HEADER)})")
         return read_log(path, model, config, label)

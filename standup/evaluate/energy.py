@@ -71,11 +71,11 @@ def motion_from_route(route: Route, config: dict, label: str = "route") -> Motio
     """A route on the evaluation grid with its exact derivatives: the not-a-knot cubic spline through
     its samples (``differentiate.spline_derivatives``), evaluated on the grid (its own samples when
     it is already on it). Nothing is smoothed: a route file is what the robot is asked to do."""
-    ev = config["evaluation"]
+    ev = config.evaluation
     notes = []
-    t = differentiate.uniform_grid(route.duration_s, ev["dt_s"])
+    t = differentiate.uniform_grid(route.duration_s, ev.dt_s)
     if len(t) < 3:
-        raise InputError(label, f"too short to evaluate ({len(t)} samples at {ev['dt_s']} s)")
+        raise InputError(label, f"too short to evaluate ({len(t)} samples at {ev.dt_s} s)")
     on_grid = len(t) == len(route.t) and np.allclose(route.t - route.t[0], t, rtol=0, atol=1e-9)
     q, v, a = differentiate.spline_derivatives(route.t - route.t[0], route.q, route.t - route.t[0] if on_grid else t)
     if not on_grid:
@@ -87,17 +87,17 @@ def motion_from_measured(route: Route, current: np.ndarray | None, source, confi
     """A measured motion (planar angles ``route`` (rad) at the recorded times, merged currents (A) or
     None) on the evaluation grid. Irregular steps up to ``[sensor_log] max_gap_s`` are interpolated
     linearly and reported in ``notes``; longer gaps are bad input naming ``source``."""
-    ev, sl = config["evaluation"], config["sensor_log"]
-    gaps = differentiate.find_gaps(route.t, sl["gap_factor"])
-    long = [(r, s) for r, s in gaps if s > sl["max_gap_s"]]
+    ev, sl = config.evaluation, config.sensor_log
+    gaps = differentiate.find_gaps(route.t, sl.gap_factor)
+    long = [(r, s) for r, s in gaps if s > sl.max_gap_s]
     if long:
         r, s = long[0]
-        raise InputError(source, f"gap of {s:.3f} s before data row {r} exceeds max_gap_s = {sl['max_gap_s']} s")
+        raise InputError(source, f"gap of {s:.3f} s before data row {r} exceeds max_gap_s = {sl.max_gap_s} s")
     notes = []
     if gaps:
         notes.append(f"{label}: {len(gaps)} gap(s) in time (longest {max(s for _, s in gaps):.3f} s, first before "
                      f"data row {gaps[0][0]}) interpolated linearly")
-    t = differentiate.uniform_grid(route.duration_s, ev["dt_s"])
+    t = differentiate.uniform_grid(route.duration_s, ev.dt_s)
     if len(t) == len(route.t) and np.allclose(route.t, t, rtol=0, atol=1e-9):
         q = route.q
     else:
@@ -109,14 +109,14 @@ def motion_from_measured(route: Route, current: np.ndarray | None, source, confi
 
 
 def _differentiated(t, q, current, config, label, notes) -> Motion:
-    ev = config["evaluation"]
+    ev = config.evaluation
     if len(t) < 3:
-        raise InputError(label, f"too short to evaluate ({len(t)} samples at {ev['dt_s']} s)")
+        raise InputError(label, f"too short to evaluate ({len(t)} samples at {ev.dt_s} s)")
     dt = t[1] - t[0]
-    qs, v, a = differentiate.smooth_derivatives(q, dt, ev["smoothing_window_s"], ev["smoothing_order"])
-    width = differentiate.window_samples(ev["smoothing_window_s"], dt, ev["smoothing_order"], len(q))
+    qs, v, a = differentiate.smooth_derivatives(q, dt, ev.smoothing_window_s, ev.smoothing_order)
+    width = differentiate.window_samples(ev.smoothing_window_s, dt, ev.smoothing_order, len(q))
     method = {"method": "savitzky-golay", "window_s": float(width * dt), "window_samples": int(width),
-              "order": int(ev["smoothing_order"]),
+              "order": int(ev.smoothing_order),
               "definition": "least-squares polynomial fits over a sliding window of the measured samples "
                             "([evaluation] smoothing_window_s, smoothing_order): averages encoder noise away"}
     return Motion(t, qs, v, a, current, label, notes, method)
@@ -172,10 +172,10 @@ def evaluate_motion(model, motion: Motion, config: dict) -> Evaluation:
         current, source = np.abs(motion.current), "measured"
     else:
         current, source = DCMotorModel.from_config(config).joint_current(tau, v), "dc_motor_model"
-    m = power_metrics(t, tau, v, config["evaluation"]["power_std_of"])
+    m = power_metrics(t, tau, v, config.evaluation.power_std_of)
     mean_i = time_mean(t, current)
-    volts = config["electrical"]["voltage_v"]
-    motors = config["electrical"]["motors_per_joint"]
+    volts = config.electrical.voltage_v
+    motors = config.electrical.motors_per_joint
     for k, j in enumerate(JOINTS):
         m["joints"][j]["mean_current_a"] = float(mean_i[k])
         m["joints"][j]["electrical_power_w"] = float(electrical_power_w(mean_i[k], volts))

@@ -157,7 +157,7 @@ def write_figures(out_dir: str | Path, evals, extra_current=None, model=None, co
     paths = [_save(_per_joint("fig4_joint_angles.png", evals, lambda e: e.motion.q, "angle (rad)",
                               FIGURES["fig4_joint_angles.png"]), out / "fig4_joint_angles.png")]
     if model is not None and config is not None:
-        paths.append(stick_figure_png(out / "fig5_stick_figures.png", model, evals, int(config["evaluation"]["fig5_postures"])))
+        paths.append(stick_figure_png(out / "fig5_stick_figures.png", model, evals, int(config.evaluation["fig5_postures"])))
     extra = [(label, t, y, "--") for label, t, y in (extra_current or [])]
     cur_label = " / ".join(sorted({"measured" if e.current_source == "measured" else "estimated (DC motor model)"
                                    for e in evals}))
@@ -181,7 +181,7 @@ def write_figures(out_dir: str | Path, evals, extra_current=None, model=None, co
                                   FIGURES["fig8_torque.png"]), out / "fig8_torque.png"))
     paths.append(com_png(out / "fig9_com.png", evals))
     if model is not None and config is not None:
-        paths.append(zmp_margin_png(out / "zmp_margin.png", model, evals, float(config["checks"]["zmp_margin_m"])))
+        paths.append(zmp_margin_png(out / "zmp_margin.png", model, evals, float(config.checks.zmp_margin_m)))
     return paths
 
 

@@ -49,11 +49,9 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
     (then ankle and hip are solved), ``knee`` and ``ankle`` (hip upright), or all three (taken as is).
     """
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
-    margin = cfg["limit_margin_rad"]
-    if not 0.0 <= cfg["com_sole_fraction"] <= 1.0:
-        raise InputError("reduce.com_sole_fraction", f"must lie in [0, 1] (0 heel, 1 toe), not {cfg['com_sole_fraction']}")
-    target = heel_x + cfg["com_sole_fraction"] * (toe_x - heel_x)
-    scan = cfg["posture_scan_points"]
+    margin = cfg.limit_margin_rad
+    target = heel_x + cfg.com_sole_fraction * (toe_x - heel_x)
+    scan = cfg.posture_scan_points
     postures, notes = {}, {}
     for name in ("stand", "crouch"):
         given = overrides.get(name, {})
@@ -64,7 +62,7 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
             q = upright(given["ankle"], given["knee"])
             notes[name] = "ankle and knee from the posture file, hip for an upright trunk"
         elif "knee" in given or name == "stand":
-            knee = given.get("knee", float(np.clip(cfg["stand_knee_rad"], lower[KNEE] + margin, upper[KNEE] - margin)))
+            knee = given.get("knee", float(np.clip(cfg.stand_knee_rad, lower[KNEE] + margin, upper[KNEE] - margin)))
             ankle = solve_ankle(com_x, knee, target, lower, upper, margin, scan)
             if ankle is None:
                 raise InputError(source, f"no {name} with knee {knee:.4f} rad puts the CoM over the sole within the "
@@ -75,7 +73,7 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
         else:
             q = None
             stop = postures["stand"][KNEE]
-            for knee in np.arange(upper[KNEE] - margin, stop, -cfg["crouch_knee_step_rad"]):
+            for knee in np.arange(upper[KNEE] - margin, stop, -cfg.crouch_knee_step_rad):
                 ankle = solve_ankle(com_x, float(knee), target, lower, upper, margin, scan)
                 if ankle is not None:
                     q = upright(ankle, float(knee))
@@ -83,7 +81,7 @@ def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: 
             if q is None:
                 raise InputError(source, "no crouch deeper than stand puts the CoM over the sole within the limits; "
                                          "give [crouch] ankle, knee, hip in the posture file")
-            notes[name] = (f"deepest knee (step {cfg['crouch_knee_step_rad']} rad from the upper limit) with the trunk "
+            notes[name] = (f"deepest knee (step {cfg.crouch_knee_step_rad} rad from the upper limit) with the trunk "
                            f"upright and the CoM at x = {target:.4f} m over the sole")
         bad = [j for j, (v, lo, hi) in enumerate(zip(q, lower, upper)) if not lo <= v <= hi]
         if bad:

@@ -251,7 +251,7 @@ def _segment_points(full: FullRobot, data: pin.Data, joint_sets: dict[str, set[i
 # ----------------------------------------------------------------------------------- reduction
 def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, config: dict) -> ReducedRobot:
     """Lump the full robot into foot, shank, thigh and trunk (both legs merged) at the reference posture."""
-    cfg = config["reduce"]
+    cfg = config.reduce
     model, src = full.model, full.urdf_path
     check_leg_chains(src, mapping)
     ids = {side: {k: model.getJointId(mapping.legs[side][k].name) for k in SAGITTAL_JOINTS} for side in SIDES}
@@ -273,7 +273,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
             if np.linalg.norm(local[:3]) > 1e-12 or np.linalg.norm(local[3:]) < 0.5:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) is not revolute")
             axis_b = rot_b.T @ (data.oMi[jid].rotation @ local[3:])
-            if np.hypot(axis_b[0], axis_b[2]) > cfg["axis_tolerance_rad"]:
+            if np.hypot(axis_b[0], axis_b[2]) > cfg.axis_tolerance_rad:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) turns about {np.round(axis_b, 4).tolist()} "
                                       "at the reference posture, not about the lateral (pitch) axis")
             derived = 1 if axis_b[1] > 0 else -1
@@ -288,7 +288,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
     for key in SAGITTAL_JOINTS:
         p = {side: rot_b.T @ data.oMi[ids[side][key]].translation for side in SIDES}
         gap = np.abs(p["left"][[0, 2]] - p["right"][[0, 2]]).max()
-        if gap > cfg["symmetry_tolerance_m"]:
+        if gap > cfg.symmetry_tolerance_m:
             raise InputError(src, f"left and right {key} joints ('{mapping.legs['left'][key].name}', "
                                   f"'{mapping.legs['right'][key].name}') differ by {gap:.3g} m in the sagittal plane")
         mean = 0.5 * (p["left"] + p["right"])
@@ -358,7 +358,7 @@ def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, 
                 lo, hi = p.min(axis=0), p.max(axis=0)
             else:
                 lateral = 0.0 if key == "trunk" else float((rot_b.T @ data.oMi[ids[key.rsplit('_', 1)[1]]['ankle']].translation)[1])
-                lo, hi = _fallback_box(seg, points, lateral, cfg["fallback_half_width_m"])
+                lo, hi = _fallback_box(seg, points, lateral, cfg.fallback_half_width_m)
             if seg.name == "foot":
                 lo[0], hi[0], lo[2] = heel, toe, 0.0
             seg.boxes.append((0.5 * (lo + hi), np.maximum(hi - lo, 1e-4)))

@@ -89,7 +89,7 @@ def postures_text(reduced: ReducedRobot, postures: dict, notes: dict, config_red
     lines += ["[reduction]", f"robot = {_q(reduced.name)}", f"source_urdf = {_q(reduced.source_urdf)}",
               f"mapping = {_q(reduced.mapping_source)}", f"sole = {_q(reduced.sole_source)}",
               f"full_total_mass_kg = {reduced.full_total_mass!r}",
-              f"com_sole_fraction = {float(config_reduce['com_sole_fraction'])!r}", ""]
+              f"com_sole_fraction = {float(config_reduce.com_sole_fraction)!r}", ""]
     lines.append("[reduction.offsets]")
     lines += [f"{k} = {float(reduced.offsets[k])!r}" for k in SAGITTAL_JOINTS] + [""]
     for side in SIDES:

@@ -33,12 +33,12 @@ def binning_arrays(model, config: dict) -> dict:
     and the action count."""
     lp = ql.learning_params(model, config)
     out = {key: np.float64(lp[index]) for key, index in BINNING_KEYS.items()}
-    out["velocity_range_rad_s"] = np.float64(config["learning"]["velocity_range_rad_s"])
+    out["velocity_range_rad_s"] = np.float64(config.learning.velocity_range_rad_s)
     # state = ((ankle_bin * n_knee + knee_bin) * n_vel + ankle_vel_bin) * n_vel + knee_vel_bin
     out["shape"] = np.array([lp[ql.L_NA], lp[ql.L_NK], lp[ql.L_NV], lp[ql.L_NV], sim.N_ACTIONS], dtype=np.int64)
     out["joint_lower_rad"] = np.asarray(model.limits.lower, dtype=float)
     out["joint_upper_rad"] = np.asarray(model.limits.upper, dtype=float)
-    out["limit_tolerance_rad"] = np.float64(config["reward"]["limit_tolerance_rad"])
+    out["limit_tolerance_rad"] = np.float64(config.reward.limit_tolerance_rad)
     out["n_actions"] = np.int64(sim.N_ACTIONS)
     return out
 

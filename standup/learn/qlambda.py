@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from standup.config.sections import Learning
 from standup.io.exceptions import InputError
 from standup.model import kernel
 from standup.model.motor import MotorModel
@@ -77,7 +78,7 @@ def learning_params(model, config: dict) -> np.ndarray:
     p[L_ANKLE_LO], p[L_KNEE_LO] = lo[0], lo[1]
     p[L_NA] = max(1, math.ceil((hi[0] - lo[0]) / abin))
     p[L_NK] = max(1, math.ceil((hi[1] - lo[1]) / abin))
-    half = max(0, math.ceil(velocity_range(model, config) / vbin - 0.5))
+    half = max(0, math.ceil(velocity_range(model, config.learning) / vbin - 0.5))
     p[L_VHALF] = half
     p[L_NV] = 2 * half + 1
     if n_states(p) > ln["max_states"]:
@@ -86,13 +87,11 @@ def learning_params(model, config: dict) -> np.ndarray:
     return p
 
 
-def velocity_range(model, config: dict) -> float:
+def velocity_range(model, learning: Learning) -> float:
     """Velocity (rad/s) beyond which joint speeds share the outermost state bin: ``[learning]
     velocity_range_fraction`` of the larger of the ankle's and knee's URDF velocity limits."""
-    fraction = config["learning"]["velocity_range_fraction"]
-    if not 0 < fraction <= 1:
-        raise InputError("config", f"'learning.velocity_range_fraction' must lie in (0, 1], not {fraction}")
-    return float(min(fraction * np.max(model.limits.velocity[:2]), config["learning"]["velocity_range_rad_s"]))
+    fraction = learning.velocity_range_fraction
+    return float(min(fraction * np.max(model.limits.velocity[:2]), learning.velocity_range_rad_s))
 
 
 def n_states(lp: np.ndarray) -> int:
@@ -307,9 +306,9 @@ class Learner:
         self.model, self.config, self.seed = model, config, int(seed)
         self.p = kernel.kernel_params(model)
         self.s = sim.sim_params(model, config)
-        self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config["sim"]["command_hold"])
+        self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config.sim.command_hold)
         self.lp = learning_params(model, config)
-        self.q = np.full((n_states(self.lp), sim.N_ACTIONS), float(config["learning"]["initial_q"]))
+        self.q = np.full((n_states(self.lp), sim.N_ACTIONS), float(config.learning.initial_q))
         self.rng = np.array([(self.seed * 0x2545F4914F6CDD1D + 1) % 2**64], dtype=np.uint64)
         cap = trace_capacity(config)
         self.keys = np.zeros(cap, dtype=np.int64)
@@ -330,23 +329,23 @@ class Learner:
 
 def trace_capacity(config: dict) -> int:
     """Most trace entries kept: steps until a trace decays below the cutoff, at least 64."""
-    ln = config["learning"]
-    decay = ln["discount"] * ln["trace_decay"]
+    ln = config.learning
+    decay = ln.discount * ln.trace_decay
     if decay <= 0.0:
         return 64
     if decay >= 1.0:
         return 4096
-    return int(min(4096, max(64, math.ceil(math.log(ln["trace_cutoff"]) / math.log(decay)) + 2)))
+    return int(min(4096, max(64, math.ceil(math.log(ln.trace_cutoff) / math.log(decay)) + 2)))
 
 
 def learn(model, config: dict, seed: int, episodes: int | None = None, progress=None) -> LearningResult:
     """One learning run of Watkins Q(lambda) on the stand-up simulator.
 
     ``config`` is a full configuration (``standup.config.load.load_config``); ``episodes`` overrides
-    ``config["learning"]["episodes"]``; ``progress(episodes_done, episodes_total)`` is called
+    ``config.learning.episodes``; ``progress(episodes_done, episodes_total)`` is called
     between chunks of episodes. The same seed gives the same result, bit for bit.
     """
-    total = int(config["learning"]["episodes"] if episodes is None else episodes)
+    total = int(config.learning.episodes if episodes is None else episodes)
     if total < 1:
         raise ValueError(f"episodes must be >= 1, not {total}")
     learner = Learner(model, config, seed)

@@ -118,7 +118,7 @@ def route_4s(route: Route, model, config: dict) -> Route:
     model's Crouch to its Stand, inside the check's position range."""
     from standup.model.bounds import position_bounds
 
-    section = config["resample"]
-    return resample_route(route, model.posture("crouch"), model.posture("stand"), section["duration_s"],
-                          section["dt_s"], section["fade_s"], section["smoothing_s"],
-                          bounds=position_bounds(model, config), timing=section["timing"])
+    section = config.resample
+    return resample_route(route, model.posture("crouch"), model.posture("stand"), section.duration_s,
+                          section.dt_s, section.fade_s, section.smoothing_s,
+                          bounds=position_bounds(model, config.checks), timing=section.timing)

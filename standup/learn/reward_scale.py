@@ -43,19 +43,19 @@ def static_torque_term(model, reward: dict, samples: int) -> float:
 
 def standing_reward_estimate(model, reward: dict, samples: int) -> float:
     """Eq. 5's reward for standing after a slow stand-up: stand - torque_weight * static torque term."""
-    return reward["stand"] - reward["torque_weight"] * static_torque_term(model, reward, samples)
+    return reward.stand - reward.torque_weight * static_torque_term(model, reward, samples)
 
 
 def reward_check(model, config: dict) -> str:
     """One paragraph: would Eq. 5 with this configuration's [reward] reward this robot for standing?"""
-    reward, n = config["reward"], config["reduce"]["reward_check_samples"]
+    reward, n = config.reward, config.reduce.reward_check_samples
     nao = SagittalModel()
     torque, nao_torque = static_torque_term(model, reward, n), static_torque_term(nao, reward, n)
     standing = standing_reward_estimate(model, reward, n)
-    weight = scaled_torque_weight(model, nao, reward["torque_weight"], n)
+    weight = scaled_torque_weight(model, nao, reward.torque_weight, n)
     what = "summed" if reward.get("torque_measure", "mean") == "sum" else "mean"
     text = (f"Reward check: a slow Crouch-to-Stand needs a {what} |torque| of {torque:.3g} N m (NAO: {nao_torque:.3g}), "
-            f"so Eq. 5 would score standing {reward['stand']:g} - {reward['torque_weight']:g} x {torque:.3g} = {standing:.3g}")
+            f"so Eq. 5 would score standing {reward.stand:g} - {reward.torque_weight:g} x {torque:.3g} = {standing:.3g}")
     below = [f"{what} ({reward[key]:g})" for what, key in (("a fall", "fail"), ("a time-out", "timeout"))
              if standing < reward[key]]
     if below:

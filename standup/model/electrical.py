@@ -40,11 +40,9 @@ class DCMotorModel:
     @classmethod
     def from_config(cls, config: dict) -> "DCMotorModel":
         """Build from the ``[electrical]`` section."""
-        e = config["electrical"]
-        if not 0 < e["gear_efficiency"] <= 1:
-            raise InputError("config", f"'electrical.gear_efficiency' must be in (0, 1], not {e['gear_efficiency']}")
-        return cls(e["gear_ratio"], e["torque_constant_nm_a"], e["gear_efficiency"], e["no_load_current_a"],
-                   e["winding_resistance_ohm"], e["still_speed_rad_s"], e["motors_per_joint"])
+        e = config.electrical
+        return cls(e.gear_ratio, e.torque_constant_nm_a, e.gear_efficiency, e.no_load_current_a,
+                   e.winding_resistance_ohm, e.still_speed_rad_s, e.motors_per_joint)
 
     def amps_per_joint_nm(self) -> float:
         """A of one motor per N m of that motor's share of joint torque."""

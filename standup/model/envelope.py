@@ -31,12 +31,12 @@ class TorqueSpeedEnvelope:
     @classmethod
     def from_config(cls, config: dict, efficiency: float | None = None) -> "TorqueSpeedEnvelope":
         """From ``[electrical]``; ``efficiency`` overrides ``gear_efficiency`` (e.g. 1 for the loosest line)."""
-        e = config["electrical"]
-        eta = e["gear_efficiency"] if efficiency is None else efficiency
-        if not 0 < eta <= 1:
-            raise InputError("config", f"'electrical.gear_efficiency' must be in (0, 1], not {eta}")
-        stall = e["motors_per_joint"] * e["gear_ratio"] * eta * e["motor_stall_torque_nm"]
-        no_load = e["motor_no_load_speed_rpm"] * 2.0 * math.pi / 60.0 / e["gear_ratio"]
+        e = config.electrical
+        eta = e.gear_efficiency if efficiency is None else efficiency
+        if efficiency is not None and not 0 < efficiency <= 1:
+            raise InputError("efficiency", f"must be in (0, 1], not {efficiency}")
+        stall = e.motors_per_joint * e.gear_ratio * eta * e.motor_stall_torque_nm
+        no_load = e.motor_no_load_speed_rpm * 2.0 * math.pi / 60.0 / e.gear_ratio
         return cls(float(stall), float(no_load))
 
     def usage(self, tau_nm, qd_rad_s) -> np.ndarray:

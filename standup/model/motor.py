@@ -63,7 +63,7 @@ class MotorModel:
     @classmethod
     def from_config(cls, config: dict, dt_s: float) -> "MotorModel":
         """Build from the ``[motor.<joint>]`` sections of a configuration."""
-        section = config["motor"]
+        section = config.motor
         return cls({j: JointMotor(section[j]["omega_s"], section[j]["zeta"]) for j in JOINTS}, dt_s)
 
     def step(self, angle, velocity, command):

@@ -71,12 +71,12 @@ class SendPlan:
 
 def plan_send(route: Route, model, config: dict, address: str, record: bool) -> SendPlan:
     """The calls that send a route (already checked) to the robot at ``address``."""
-    c = config["send"]
-    posture = config["checks"]["start_posture"]
-    return SendPlan(parse_robot_address(address), c["stiffness"], naoqi_export.NAOQI_POSTURE.get(posture, posture),
-                    c["posture_speed_fraction"], naoqi_export.start_angles(route, model),
+    c = config.send
+    posture = config.checks.start_posture
+    return SendPlan(parse_robot_address(address), c.stiffness, naoqi_export.NAOQI_POSTURE.get(posture, posture),
+                    c.posture_speed_fraction, naoqi_export.start_angles(route, model),
                     naoqi_export.angle_interpolation_args(route, model), route.duration_s,
-                    record_keys() if record else [], c["record_period_s"])
+                    record_keys() if record else [], c.record_period_s)
 
 
 def describe_plan(plan: SendPlan) -> str:

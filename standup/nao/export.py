@@ -47,14 +47,14 @@ def start_angles(route: Route, model) -> dict[str, float]:
 
 def export_document(route: Route, model, config: dict, source: str = "") -> dict:
     """The JSON export: the call's arguments, the start posture, and where they came from."""
-    c = config["send"]
+    c = config.send
     return {
         "format": FORMAT,
         "source": str(source),
         "urdf": str(model.urdf_path),
         "duration_s": route.duration_s,
-        "start_posture": {"name": NAOQI_POSTURE.get(config["checks"]["start_posture"], config["checks"]["start_posture"]),
-                          "max_speed_fraction": c["posture_speed_fraction"],
+        "start_posture": {"name": NAOQI_POSTURE.get(config.checks.start_posture, config.checks.start_posture),
+                          "max_speed_fraction": c.posture_speed_fraction,
                           "angles": start_angles(route, model)},
         "call": "ALMotion.angleInterpolation",
         **angle_interpolation_args(route, model),
@@ -123,6 +123,6 @@ def to_python_script(document: dict, config: dict) -> str:
     return _SCRIPT.format(
         # ascii(): a literal valid in Python 2 and 3 whatever the path holds (quotes, newlines, non-ASCII)
         format=document["format"], source=ascii(str(document["source"])), duration=document["duration_s"],
-        stiffness=float(config["send"]["stiffness"]),
-        posture=start["name"], speed=start["max_speed_fraction"], tolerance=config["send"]["start_tolerance_rad"],
+        stiffness=float(config.send.stiffness),
+        posture=start["name"], speed=start["max_speed_fraction"], tolerance=config.send.start_tolerance_rad,
         start=start["angles"], names=document["names"], angles=document["angleLists"], times=document["timeLists"])

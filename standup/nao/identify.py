@@ -79,19 +79,19 @@ class _Problem:
     """The data of one joint prepared for simulation at log times."""
 
     def __init__(self, t, command, measured, config: dict):
-        c = config["identify"]
+        c = config.identify
         steps = np.diff(t)
         median = float(np.median(steps))
-        h = median / c["substeps"]
+        h = median / c.substeps
         self.t_fine = np.arange(t[0], t[-1] + 0.5 * h, h)
         self.u_fine = PchipInterpolator(t, command)(np.minimum(self.t_fine, t[-1]))
         self.t, self.y = t, measured
         self.y0 = float(measured[0])
         # The command inside a gap is unknown: leave the samples while the model forgets it out of the fit.
-        gap_ends = t[1:][steps > c["gap_factor"] * median]
+        gap_ends = t[1:][steps > c.gap_factor * median]
         self.used = np.ones(len(t), bool)
         for end in gap_ends:
-            self.used &= ~((t >= end) & (t < end + c["gap_settle_s"]))
+            self.used &= ~((t >= end) & (t < end + c.gap_settle_s))
         self.gaps = len(gap_ends)
 
     def predict(self, omega_s, zeta) -> np.ndarray:
@@ -104,16 +104,16 @@ class _Problem:
 
 def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
     """Identify (w, zeta) of one joint from commanded and measured angles (rad) at times ``t`` (s)."""
-    c = config["identify"]
+    c = config.identify
     t, command, measured = (np.asarray(a, float) for a in (t, command, measured))
     prob = _Problem(t, command, measured, config)
-    lo = np.log([c["omega_min_s"], c["zeta_min"]])
-    hi = np.log([c["omega_max_s"], c["zeta_max"]])
-    grid_w = np.linspace(lo[0], hi[0], c["grid_points"])
-    grid_z = np.linspace(lo[1], hi[1], c["grid_points"])
+    lo = np.log([c.omega_min_s, c.zeta_min])
+    hi = np.log([c.omega_max_s, c.zeta_max])
+    grid_w = np.linspace(lo[0], hi[0], c.grid_points)
+    grid_z = np.linspace(lo[1], hi[1], c.grid_points)
     best = min(((float(np.sum(prob.residual((a, b)) ** 2)), a, b) for a in grid_w for b in grid_z))
     sol = least_squares(prob.residual, x0=[best[1], best[2]], bounds=(lo, hi), x_scale=1.0,
-                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=c["max_evaluations"])
+                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=c.max_evaluations)
     r = sol.fun
     n = len(r)
     dof = max(n - 2, 1)

@@ -14,4 +14,4 @@ def motion_from_log(model, log: SensorLog, config: dict, label: str = "log") -> 
 
 def read_log_motion(path, model, config: dict, label: str = "log") -> Motion:
     """The measured motion of the sensor log CSV at ``path``, read within ``[limits]``."""
-    return motion_from_log(model, read_sensor_log(path, config["limits"]), config, label)
+    return motion_from_log(model, read_sensor_log(path, config.limits), config, label)

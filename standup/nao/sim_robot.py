@@ -65,15 +65,15 @@ class SimulatedNao:
     """
 
     def __init__(self, model, config: dict, dc_motor, clock=time.monotonic):
-        c = config["sim_robot"]
+        c = config.sim_robot
         self.model = model
-        self.step_s = c["step_s"]
+        self.step_s = c.step_s
         self.clock = clock
         self.dc_motor = dc_motor
-        self.position_noise_rad = c["position_noise_rad"]
-        self.current_noise_a = c["current_noise_a"]
-        self.rng = np.random.default_rng(c["noise_seed"])
-        motors = config["motor"]
+        self.position_noise_rad = c.position_noise_rad
+        self.current_noise_a = c.current_noise_a
+        self.rng = np.random.default_rng(c.noise_seed)
+        motors = config.motor
         joint_motors = [JointMotor(motors[MOTOR_OF[j[1:]]]["omega_s"], motors[MOTOR_OF[j[1:]]]["zeta"]) for j in JOINTS]
         self.a_cont = np.array([m.state_matrices()[0] for m in joint_motors])  # (12, 2, 2)
         self.ad = np.array([m.discretize(self.step_s)[0] for m in joint_motors])  # expm(A step_s)
@@ -87,12 +87,12 @@ class SimulatedNao:
         for _ in range(2):
             b.append(-(self.two_zeta_w * b[-1] + self.w2 * b[-2]))
         self.series = np.array(b)  # (4, 12)
-        start = nao_posture(model, c["initial_posture"])
+        start = nao_posture(model, c.initial_posture)
         self.q = np.array([start[j] for j in JOINTS])
         self.v = np.zeros(len(JOINTS))
         self.acc = np.zeros(len(JOINTS))
         self.command = self.q.copy()
-        self.stiffness = np.full(len(JOINTS), c["initial_stiffness"])
+        self.stiffness = np.full(len(JOINTS), c.initial_stiffness)
         self.sim_time = self.clock()
         self.boot_time = self.sim_time
         self.lock = threading.RLock()

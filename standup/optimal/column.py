@@ -13,9 +13,9 @@ _SOLVED: dict[str, Route] = {}
 
 
 def _cache_key(model, config: dict, duration_s: float) -> str:
-    parts = {"urdf": str(model.urdf_path), "duration_s": duration_s, "optimal": config["optimal"],
-             "checks": config["checks"], "electrical": config["electrical"],  # the motors' torque-speed line
-             "torso": config.get("sim", {}).get("torso_pitch")}
+    parts = {"urdf": str(model.urdf_path), "duration_s": duration_s, "optimal": config.optimal.as_dict(),
+             "checks": config.checks.as_dict(), "electrical": config.electrical.as_dict(),  # the motors' torque-speed line
+             "torso": config.sim.torso_pitch if config.sim is not None else None}
     return json.dumps(parts, sort_keys=True, default=str)
 
 
@@ -44,7 +44,7 @@ def optimal_motion(spec: str | Path, model, config: dict, progress: bool = False
         return None
     if str(spec) == "auto":
         try:
-            route = solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"], progress)
+            route = solve_optimal_route(model, config, config.evaluation.routine_duration_s, progress)
         except (CheckFailed, InputError) as exc:
             if notes is not None:
                 notes.append(f"no optimal column: {exc}")

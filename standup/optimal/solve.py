@@ -238,19 +238,17 @@ def problem_bounds(model, config: dict) -> Bounds:
     10 ms samples rather than the solver's quintic (see ``CONSTRAINTS``)."""
     from standup.model.bounds import position_bounds
 
-    c, o, lim = config["checks"], config["optimal"], model.limits
-    if not o["headroom"] < 1.0:
-        raise InputError("optimal.headroom", f"must be below 1 (a share of each limit), not {o['headroom']}")
-    lower, upper = position_bounds(model, config)
-    shrink = o["position_headroom_rad"]
-    margin = c["zmp_margin_m"] + o["zmp_headroom_m"]
+    c, o, lim = config.checks, config.optimal, model.limits
+    lower, upper = position_bounds(model, config.checks)
+    shrink = o.position_headroom_rad
+    margin = c.zmp_margin_m + o.zmp_headroom_m
     lo, hi = model.heel_x + margin, model.toe_x - margin
     if lo >= hi:
         raise InputError("checks.zmp_margin_m", f"margin {margin} m leaves no room on a {model.toe_x - model.heel_x} m sole")
-    keep = 1.0 - o["headroom"]
+    keep = 1.0 - o.headroom
     envelope = TorqueSpeedEnvelope.from_config(config)
-    return Bounds(lower + shrink, upper - shrink, keep * c["velocity_limit_fraction"] * np.asarray(lim.velocity, float),
-                  keep * c["effort_limit_fraction"] * np.asarray(lim.effort, float), lo, hi,
+    return Bounds(lower + shrink, upper - shrink, keep * c.velocity_limit_fraction * np.asarray(lim.velocity, float),
+                  keep * c.effort_limit_fraction * np.asarray(lim.effort, float), lo, hi,
                   envelope.stall_torque_nm, envelope.no_load_speed_rad_s, keep)
 
 
@@ -478,9 +476,9 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
         + [np.full(n, bounds.usage_max) for _ in diamond]
     hessian = None
     opts = {
-        "ipopt.tol": section["tolerance"],
-        "ipopt.constr_viol_tol": section["constraint_tolerance"],
-        "ipopt.max_iter": section["max_iterations"],
+        "ipopt.tol": section.tolerance,
+        "ipopt.constr_viol_tol": section.constraint_tolerance,
+        "ipopt.max_iter": section.max_iterations,
         "ipopt.mu_strategy": "adaptive",
         "ipopt.bound_relax_factor": 0.0,
         "ipopt.print_level": 0,
@@ -506,11 +504,11 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
                                        [ca.triu(lam_f * (hessian(x) + speed_hessian))],
                                        ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
     if objective == "electrical":  # L-BFGS on a nearly non-smooth cost: stop at IPOPT's acceptable level
-        opts["ipopt.acceptable_tol"] = section["acceptable_tolerance"]
-        opts["ipopt.acceptable_obj_change_tol"] = section["acceptable_cost_change"]
+        opts["ipopt.acceptable_tol"] = section.acceptable_tolerance
+        opts["ipopt.acceptable_obj_change_tol"] = section.acceptable_cost_change
         opts["ipopt.acceptable_iter"] = 5
     if x0 is not None:  # a warm start: keep the barrier small so the first steps stay near it
-        opts["ipopt.mu_init"] = section["warm_start_mu"]
+        opts["ipopt.mu_init"] = section.warm_start_mu
         opts["ipopt.mu_strategy"] = "monotone"
         opts["ipopt.warm_start_init_point"] = "yes"
     solver = ca.nlpsol("standup_optimal", "ipopt", {"x": x, "f": cost, "g": ca.vertcat(*g)}, opts)
@@ -554,10 +552,10 @@ class ElectricalObjective:
         from standup.model.electrical import DCMotorModel
 
         motor = DCMotorModel.from_config(config)
-        o = config["optimal"]
-        return cls(config["electrical"]["voltage_v"], motor.amps_per_joint_nm(),
+        o = config.optimal
+        return cls(config.electrical.voltage_v, motor.amps_per_joint_nm(),
                    motor.motors_per_joint * motor.no_load_current_a, motor.still_speed_rad_s,
-                   o["smoothing_torque_nm"], o["smoothing_speed_rad_s"])
+                   o.smoothing_torque_nm, o.smoothing_speed_rad_s)
 
     def power(self, tau, qd):
         """casadi (torque part, speed part) of the power (N,) in W for tau, qd (N, 3)."""
@@ -580,7 +578,7 @@ def electrical_power_of(config: dict, tau, qd) -> np.ndarray:
     from standup.model.electrical import DCMotorModel
 
     motor = DCMotorModel.from_config(config)
-    return config["electrical"]["voltage_v"] * motor.joint_current(tau, qd).sum(axis=1)
+    return config.electrical.voltage_v * motor.joint_current(tau, qd).sum(axis=1)
 
 
 def optimal_route(model, config: dict, duration_s: float | None = None, objective: str | None = None,
@@ -589,16 +587,16 @@ def optimal_route(model, config: dict, duration_s: float | None = None, objectiv
     ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``.
     ``objective`` "lost-energy" (Eq. 8) or "electrical" (mean electrical power through the DC motor
     model, started from the lost-energy optimum)."""
-    section = config["optimal"]
-    duration_s = float(section["duration_s"] if duration_s is None else duration_s)
-    objective = section["objective"] if objective is None else objective
+    section = config.optimal
+    duration_s = float(section.duration_s if duration_s is None else duration_s)
+    objective = section.objective if objective is None else objective
     if objective not in ("lost-energy", "electrical"):
         raise InputError("--objective", f"unknown objective '{objective}'")
-    if config.get("sim", {}).get("torso_pitch", "blend") != "blend":
+    if config.sim is not None and config.sim.torso_pitch != "blend":
         raise InputError("sim.torso_pitch", "the optimum needs the 'blend' torso rule: NAO's Crouch and Stand are not "
                                             "upright, so a torso held at pitch 0 cannot start and end at rest in them")
-    intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
-    problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"], section["route_dt_s"])
+    intervals = max(2, int(round(duration_s / section.knot_spacing_s)))
+    problem = StandUpProblem(model, duration_s, intervals, section.sample_dt_s, section.route_dt_s)
     bounds = problem_bounds(model, config)
     x0 = None
     if objective == "electrical":

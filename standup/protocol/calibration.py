@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import csv
 import io
 import json
@@ -11,11 +10,12 @@ import shutil
 import statistics
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_json, atomic_write_text
 from standup.model.postures import postures_path
@@ -35,17 +35,15 @@ WINNER_DIR = "winner"
 
 
 # --------------------------------------------------------------------------- what a run is
-def config_with_params(config: dict, params: dict[str, float]) -> dict:
-    """A copy of ``config`` whose ``[learning]`` section carries ``params``."""
-    out = copy.deepcopy(config)
-    out["learning"].update({name: float(value) for name, value in params.items()})
-    return out
+def config_with_params(config: Config, params: dict[str, float]) -> Config:
+    """``config`` whose ``[learning]`` section carries ``params`` (values checked by the caller)."""
+    return replace(config, learning=replace(config.learning, **{name: float(value) for name, value in params.items()}))
 
 
-def config_fingerprint(config: dict) -> str:
+def config_fingerprint(config: Config) -> str:
     """Fingerprint of the configuration minus the calibrated parameters (which each run sets itself)
     and minus ``[calibration]`` keys that do not change any run (run counts, workers, the default grid)."""
-    reduced = copy.deepcopy(config)
+    reduced = config.as_dict()
     for name in PARAMETERS:
         reduced.get("learning", {}).pop(name, None)
     calibration = reduced.get("calibration", {})
@@ -212,17 +210,17 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
                     workers: int | None = None, backend: str = "local", address: str | None = None,
                     progress: bool = True, task: Callable = learning_task, payload: Any = None) -> CalibrationResult:
     """The calibration sweep: every set of ``grid`` learned ``runs`` times (default
-    ``config["calibration"]["runs"]``), each set scored by its mean final reward.
+    ``config.calibration.runs``), each set scored by its mean final reward.
 
     Writes into ``out_dir``: ``runs/`` (one JSON per finished run, written as it finishes),
     ``calibration.csv``, ``best_params.json``, ``config.toml``, ``grid.toml``. Started again with the same
     arguments it runs only what is missing; a directory made with other arguments is refused (InputError).
     ``task``/``payload`` replace the learning run (for tests and other callers of the sweep machinery).
     """
-    runs = int(config["calibration"]["runs"] if runs is None else runs)
+    runs = int(config.calibration.runs if runs is None else runs)
     if runs < 1:
         raise InputError("--runs", f"must be at least 1, not {runs}")
-    base_seed = int(config["calibration"]["seed"])
+    base_seed = int(config.calibration.seed)
     if payload is None:
         payload = make_payload(model, config, with_outputs=False)
     description = {"stage": "calibration", "grid": grid.to_dict(), "runs": runs, "seed": base_seed,
@@ -323,7 +321,7 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
              workers: int | None = None, backend: str = "local", address: str | None = None,
              progress: bool = True, calibrated_with: str | None = None, task: Callable = learning_task,
              payload: Any = None) -> BestResult:
-    """Learn ``runs`` times (default ``config["calibration"]["best_runs"]``) with ``params`` and keep the
+    """Learn ``runs`` times (default ``config.calibration.best_runs``) with ``params`` and keep the
     run with the highest reward.
 
     Writes into ``out_dir``: ``runs/runNN.json`` and ``runs/runNN/`` (each run's learn outputs, written as
@@ -331,11 +329,11 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
     run's outputs, as ``standup learn`` writes them). Resumes like ``run_calibration``.
     ``calibrated_with``: the config fingerprint recorded in best_params.json (a mismatch adds a warning).
     """
-    runs = int(config["calibration"]["best_runs"] if runs is None else runs)
+    runs = int(config.calibration.best_runs if runs is None else runs)
     if runs < 1:
         raise InputError("--runs", f"must be at least 1, not {runs}")
     params = {name: check_param_value(name, params[name], "params") for name in PARAMETERS}
-    base_seed = int(config["calibration"]["seed"])
+    base_seed = int(config.calibration.seed)
     if payload is None:
         payload = make_payload(model, config, with_outputs=True)
     run_config = config_with_params(config, params)

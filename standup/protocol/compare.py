@@ -111,7 +111,7 @@ def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: 
 
     start = time.perf_counter()
     try:
-        route = solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"])
+        route = solve_optimal_route(model, config, config.evaluation.routine_duration_s)
     except (CheckFailed, InputError) as exc:
         notes.append(f"no optimum row: {exc}")
         return None
@@ -125,7 +125,7 @@ def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: 
             "electrical_saving_pct": saving["total"]["electrical_power_w"],
             "lost_energy_saving_pct": saving["total"]["lost_energy"],
             "electrical_power_w": metrics["total"]["electrical_power_w"], "lost_energy": metrics["total"]["lost_energy"],
-            "wall_s": wall, "objective": config["optimal"]["objective"], "dir": "optimum"}
+            "wall_s": wall, "objective": config.optimal.objective, "dir": "optimum"}
 
 
 def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: str | Path,
@@ -141,12 +141,8 @@ def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: s
 
         raise InputError("--seeds", f"must be >= 1, not {seeds}")
     specs = [get_learner(name) for name in learners]
-    budget = int(config["compare"]["budget_steps"] if budget_steps is None else budget_steps)
-    confidence = float(config["compare"]["confidence"])
-    if not 0.0 < confidence < 1.0:
-        from standup.io.exceptions import InputError
-
-        raise InputError("config [compare]", f"confidence must lie in (0, 1), not {confidence}")
+    budget = int(config.compare.budget_steps if budget_steps is None else budget_steps)
+    confidence = float(config.compare.confidence)
     out = Path(out_dir)
     started, cpu_started = time.perf_counter(), time.process_time()
     load_start = os.getloadavg()
@@ -178,7 +174,7 @@ def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: s
     table = {
         "budget_steps": budget, "budget_definition": BUDGET_DEFINITION, "seeds": list(range(seeds)),
         "confidence": confidence, "interval_definition": INTERVAL_DEFINITION, "saving_definition": SAVING_DEFINITION,
-        "control_dt_s": config["sim"]["control_dt_s"], "routine_duration_s": config["resample"]["duration_s"],
+        "control_dt_s": config.sim.control_dt_s, "routine_duration_s": config.resample.duration_s,
         "stock": {"electrical_power_w": stock_metrics["total"]["electrical_power_w"],
                   "lost_energy": stock_metrics["total"]["lost_energy"]},
         "learners": {spec.name: {**summarize_runs([r for r in records if r["learner"] == spec.name], confidence),

@@ -21,6 +21,7 @@ from typing import Callable
 
 import numpy as np
 
+from standup.config.sections import PPO
 from standup.io.exceptions import InputError
 from standup.model.route import Route
 
@@ -100,8 +101,8 @@ def prepare_qlambda(make_env: Callable) -> None:
 
 
 def describe_qlambda(config: dict) -> dict:
-    ln = config["learning"]
-    return {k: ln[k] for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes", "discount", "initial_q")}
+    ln = config.learning
+    return {k: getattr(ln, k) for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes", "discount", "initial_q")}
 
 
 # --------------------------------------------------------------------------- PPO
@@ -137,23 +138,20 @@ def deterministic_rollout(policy: Callable[[np.ndarray], int], make_env: Callabl
     return LearnerRun(Route(t, np.array(q)), str(info["outcome"]), float(reward), 0)
 
 
-def ppo_kwargs(section: dict, seed: int) -> dict:
+def ppo_kwargs(section: PPO, seed: int) -> dict:
     """stable-baselines3 PPO keyword arguments from ``[ppo]``."""
     keys = ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
             "ent_coef", "vf_coef", "max_grad_norm")
-    kwargs = {k: section[k] for k in keys}
-    kwargs["policy_kwargs"] = {"net_arch": [int(w) for w in section["hidden_layers"]]}
+    kwargs = {k: getattr(section, k) for k in keys}
+    kwargs["policy_kwargs"] = {"net_arch": [int(w) for w in section.hidden_layers]}
     return {**kwargs, "seed": int(seed), "device": "cpu", "verbose": 0}
 
 
-def check_ppo_section(section: dict) -> None:
-    """Bad input unless the rollout splits into whole minibatches and the layers are positive integers."""
-    rollout = section["n_envs"] * section["n_steps"]
-    if rollout % section["batch_size"]:
-        raise InputError("config [ppo]", f"batch_size {section['batch_size']} must divide n_envs * n_steps = {rollout}")
-    layers = section["hidden_layers"]
-    if not layers or not all(isinstance(w, int) and not isinstance(w, bool) and w > 0 for w in layers):
-        raise InputError("config [ppo]", f"hidden_layers must be a non-empty list of positive integers, not {layers!r}")
+def check_ppo_section(section: PPO) -> None:
+    """Bad input unless the rollout splits into whole minibatches (each key's own range is checked at load)."""
+    rollout = section.n_envs * section.n_steps
+    if rollout % section.batch_size:
+        raise InputError("config [ppo]", f"batch_size {section.batch_size} must divide n_envs * n_steps = {rollout}")
 
 
 def _episode_counter():
@@ -181,10 +179,10 @@ def train_ppo(make_env: Callable, budget_steps: int, seed: int) -> LearnerRun:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    section = make_env().unwrapped.config["ppo"]
+    section = make_env().unwrapped.config.ppo
     check_ppo_section(section)
-    torch.set_num_threads(int(section["torch_threads"]))
-    venv = DummyVecEnv([make_env] * int(section["n_envs"]))
+    torch.set_num_threads(int(section.torch_threads))
+    venv = DummyVecEnv([make_env] * int(section.n_envs))
     agent = PPO("MlpPolicy", venv, **ppo_kwargs(section, seed))
     counter = _episode_counter()
     agent.learn(total_timesteps=int(budget_steps), callback=counter)
@@ -196,7 +194,7 @@ def train_ppo(make_env: Callable, budget_steps: int, seed: int) -> LearnerRun:
 
 
 def describe_ppo(config: dict) -> dict:
-    return dict(config["ppo"])
+    return config.ppo.as_dict()
 
 
 LEARNERS: dict[str, LearnerSpec] = {

@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.io.toml_input import read_toml
 
@@ -80,12 +81,12 @@ def grid_from_mapping(data: dict, source, fallback: dict[str, float]) -> Grid:
     return Grid(values)
 
 
-def default_grid(config: dict, source="[calibration.grid]") -> Grid:
+def default_grid(config: Config, source="[calibration.grid]") -> Grid:
     """The grid of the configuration's ``[calibration.grid]`` section (the paper's 5 x 5 x 5 by default)."""
-    return grid_from_mapping(config["calibration"]["grid"], source, config.get("learning", {}))
+    return grid_from_mapping(config.calibration.grid.as_dict(), source, config.learning.as_dict())
 
 
-def load_grid(path: str | Path | None, config: dict) -> Grid:
+def load_grid(path: str | Path | None, config: Config) -> Grid:
     """The grid in the TOML file at ``path`` (None: the configuration's default grid).
 
     The file holds up to three keys, each a list of values: ``learning_rate``, ``trace_decay``,
@@ -97,4 +98,4 @@ def load_grid(path: str | Path | None, config: dict) -> Grid:
     data = read_toml(path, "no such grid file")
     if not data:
         raise InputError(path, f"no parameters in the grid file (expected some of {', '.join(PARAMETERS)})")
-    return grid_from_mapping(data, path, config.get("learning", {}))
+    return grid_from_mapping(data, path, config.learning.as_dict())

@@ -3,12 +3,12 @@ the stock routine) and a report that puts our numbers beside the paper's."""
 
 from __future__ import annotations
 
-import copy
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.evaluate.comparison import stock_motion, write_comparison
 from standup.evaluate.energy import motion_from_route
 from standup.evaluate.paper import paper_results
@@ -23,15 +23,12 @@ GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
 EVALUATION_SECTIONS = ("evaluation", "sensor_log", "reproduce", "compare", "ppo")
 
 
-def quick_config(config: dict) -> dict:
+def quick_config(config: Config) -> Config:
     """``config`` with ``[reproduce.quick]`` applied: fewer episodes, runs and grid values."""
-    q = config["reproduce"]["quick"]
-    out = copy.deepcopy(config)
-    out["learning"]["episodes"] = q["episodes"]
-    out["calibration"]["runs"] = q["runs"]
-    out["calibration"]["best_runs"] = q["best_runs"]
-    out["calibration"]["grid"] = {k: list(q[k]) for k in GRID_KEYS}
-    return out
+    q = config.reproduce.quick
+    grid = replace(config.calibration.grid, **{k: getattr(q, k) for k in GRID_KEYS})
+    return replace(config, learning=replace(config.learning, episodes=q.episodes),
+                   calibration=replace(config.calibration, runs=q.runs, best_runs=q.best_runs, grid=grid))
 
 
 @dataclass
@@ -64,8 +61,8 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     out = Path(out_dir)
     cfg = quick_config(config) if quick else config
     atomic_write_text(out / "config.toml", config_to_toml(cfg))
-    learn_cfg = {k: v for k, v in cfg.items() if k not in EVALUATION_SECTIONS}
-    grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
+    learn_cfg = cfg.without(*EVALUATION_SECTIONS)
+    grid = grid_from_mapping(cfg.calibration.grid.as_dict(), "config [calibration.grid]", cfg.learning.as_dict())
     cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
                           progress=progress)
     best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
@@ -85,9 +82,9 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
         notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
                      "compares a failed motion with the stock routine")
     learned = result.greedy_route
-    if abs(routine.duration_s - cfg["evaluation"]["routine_duration_s"]) > 1e-9:
+    if abs(routine.duration_s - cfg.evaluation.routine_duration_s) > 1e-9:
         notes.append(f"the resampled routine lasts {routine.duration_s} s but the stock routine "
-                     f"{cfg['evaluation']['routine_duration_s']} s ([resample] vs [evaluation])")
+                     f"{cfg.evaluation.routine_duration_s} s ([resample] vs [evaluation])")
     write_route_csv(out / "route_learned.csv", learned)
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
@@ -108,7 +105,7 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
         "calibration_sets": len(grid), "runs_per_set": cal.runs_per_set, "best_runs": len(best.records),
         "winner_run": winner["run"], "winner_seed": winner["seed"], "winner_reward": winner["reward"],
         "paper_pick_run": paper_pick["run"], "paper_pick_reward": paper_pick["reward"],
-        "selection": "highest reward passing standup check" if cfg["reproduce"]["require_check"] else "highest reward",
+        "selection": "highest reward passing standup check" if cfg.reproduce.require_check else "highest reward",
         "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
         "wall_s": wall, "cpu_s": cpu, "runs": len(cal.records) + len(best.records),
         "runs_ran": cal.ran + best.ran, "runs_reused": cal.reused + best.reused, "workers": cal.workers,
@@ -148,7 +145,7 @@ def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
             notes.append(f"re-running run {record['run']} gave reward {result.greedy_reward} instead of {record['reward']}")
         routine = route_4s(result.greedy_route, model, cfg)
         first = first or (record, result, routine)
-        if not cfg["reproduce"]["require_check"]:
+        if not cfg.reproduce.require_check:
             break
         report = check_route(routine, model, cfg)
         if report.passed:
@@ -160,7 +157,7 @@ def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
             return record, result, routine, paper_pick
         if result.greedy_outcome != "stood":
             break
-    if cfg["reproduce"]["require_check"]:
+    if cfg.reproduce.require_check:
         notes.append("no run of the best set that stood up has a 4 s routine passing standup check; "
                      "kept the highest reward (the paper's rule): do not send it to a robot")
     return (*first, paper_pick)

@@ -11,6 +11,7 @@ and "human" (the meshcat viewer of the viz package, started at the first frame).
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from pathlib import Path
 
@@ -19,6 +20,7 @@ import numpy as np
 from gymnasium import spaces
 
 from standup.config.load import default_config, load_config, overlay
+from standup.config.sections import Config
 from standup.model.sagittal import SagittalModel, bundled_urdf
 from standup.sim.registration import ENV_ID, default_max_episode_steps
 from standup.sim.registration import register as _register
@@ -38,8 +40,8 @@ def resolve_robot(robot) -> Path:
     return Path(robot)
 
 
-def resolve_config(config=None, sections: dict | None = None) -> dict:
-    """A full configuration from ``config`` (None: the defaults; a dict: overlaid on the defaults,
+def resolve_config(config=None, sections: dict | None = None) -> Config:
+    """A full configuration from ``config`` (None: the defaults; a Config: as it is; a dict: overlaid on the defaults,
     so a partial one such as ``{"sim": {"episode_timeout_s": 4.0}}`` will do; a str or Path: a TOML
     file as ``--config`` takes) and then ``sections`` (section name -> options, e.g. ``reward={...}``).
     Keys and types are checked as for a configuration file (InputError)."""
@@ -47,13 +49,16 @@ def resolve_config(config=None, sections: dict | None = None) -> dict:
         cfg = default_config()
     elif isinstance(config, (str, Path)):
         cfg = load_config(config)
+    elif isinstance(config, Config):
+        cfg = config
     else:
         cfg = overlay(default_config(), dict(config), source="config")
     if sections:
-        unknown = sorted(set(sections) - set(cfg))
+        names = {f.name for f in dataclasses.fields(Config)}
+        unknown = sorted(set(sections) - names)
         if unknown:
             raise TypeError(f"NaoStandUpEnv got unexpected keyword argument(s) {', '.join(unknown)} "
-                            f"(configuration sections are: {', '.join(sorted(cfg))})")
+                            f"(configuration sections are: {', '.join(sorted(names))})")
         cfg = overlay(cfg, sections, source="keyword options")
     return cfg
 
@@ -69,7 +74,7 @@ class NaoStandUpEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"],
-                "render_fps": 1.0 / default_config()["sim"]["control_dt_s"]}
+                "render_fps": 1.0 / default_config().sim.control_dt_s}
 
     def __init__(self, robot=None, config=None, render_mode: str | None = None, *, urdf_path=None,
                  model: SagittalModel | None = None, **sections):
@@ -87,7 +92,7 @@ class NaoStandUpEnv(gym.Env):
                           f"max_episode_steps ({default_max_episode_steps()}): pass max_episode_steps="
                           f"{self.sim.max_steps} to gymnasium.make", stacklevel=2)
         lim = self.model.limits
-        tol = self.config["reward"]["limit_tolerance_rad"]
+        tol = self.config.reward.limit_tolerance_rad
         vcmd = self.sim.command_velocity_limit
         vmax = np.full(3, max(float(np.max(lim.velocity)), 10.0 * float(np.max(vcmd))))
         low = np.concatenate([lim.lower - tol - 1.0, -vmax, -vcmd]).astype(np.float32)
@@ -104,12 +109,12 @@ class NaoStandUpEnv(gym.Env):
 
     def reward_terms(self, result) -> dict:
         """Eq. 5's terms for a step's result (all 0 while running); they sum to its reward."""
-        r = self.config["reward"]
+        r = self.config.reward
         stood = result.outcome == "stood"
-        return {"fail": r["fail"] if result.outcome in ("fell", "limit") else 0.0,
-                "stand": r["stand"] if stood else 0.0,
-                "torque": -r["torque_weight"] * result.average_torque if stood else 0.0,
-                "timeout": r["timeout"] if result.outcome == "timeout" else 0.0}
+        return {"fail": r.fail if result.outcome in ("fell", "limit") else 0.0,
+                "stand": r.stand if stood else 0.0,
+                "torque": -r.torque_weight * result.average_torque if stood else 0.0,
+                "timeout": r.timeout if result.outcome == "timeout" else 0.0}
 
     def _info(self, result) -> dict:
         terms = self.reward_terms(result)
@@ -147,7 +152,7 @@ class NaoStandUpEnv(gym.Env):
         from standup.sim import render as env_render
         if self.render_mode == "rgb_array":
             if self._frame is None:
-                self._frame = env_render.FrameRenderer(self.model, self.config["env"])
+                self._frame = env_render.FrameRenderer(self.model, self.config.env)
             return self._frame.draw(self._last.q)
         if self._viewer is None:
             self._viewer = env_render.MeshcatViewer(self.model, self.config, frame_s=1.0 / self.metadata["render_fps"])

@@ -13,8 +13,8 @@ def default_max_episode_steps() -> int:
     control_dt_s, rounded as ``standup.sim.step.sim_params`` does): the spec's ``max_episode_steps``."""
     from standup.config.load import default_config
 
-    sim = default_config()["sim"]
-    return max(1, int(round(sim["episode_timeout_s"] / sim["control_dt_s"])))
+    sim = default_config().sim
+    return max(1, int(round(sim.episode_timeout_s / sim.control_dt_s)))
 
 
 def register() -> None:

@@ -19,13 +19,13 @@ class FrameRenderer:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
-        self.width, self.height = int(cfg["render_width_px"]), int(cfg["render_height_px"])  # ranges: config.RANGES
+        self.width, self.height = int(cfg.render_width_px), int(cfg.render_height_px)  # ranges: config.RANGES
         self.cfg = cfg
         self.stick = StickFigure(model)
         self.window = self.stick.window(self.width / self.height)
         dpi = 100.0
         self.figure = Figure(figsize=(self.width / dpi, self.height / dpi), dpi=dpi,
-                             facecolor=tuple(cfg["render_background_rgb"]))
+                             facecolor=tuple(cfg.render_background_rgb))
         self.canvas = FigureCanvasAgg(self.figure)
         self.axes = self.figure.add_axes((0.0, 0.0, 1.0, 1.0))
         self.line_width_pt = max(1.0, self.width / 120.0) * 72.0 / dpi * 1.5
@@ -35,11 +35,11 @@ class FrameRenderer:
         ax = self.axes
         ax.clear()
         ax.set_axis_off()
-        ax.set_facecolor(tuple(self.cfg["render_background_rgb"]))
+        ax.set_facecolor(tuple(self.cfg.render_background_rgb))
         x0, x1, z0, z1 = self.window
-        ax.plot([x0, x1], [0.0, 0.0], "-", color=tuple(self.cfg["render_ground_rgb"]), lw=1.0)
-        draw_stick(ax, self.stick, q, tuple(self.cfg["render_robot_rgb"]), com_colour=tuple(self.cfg["render_com_rgb"]),
-                   sole_colour=tuple(self.cfg["render_sole_rgb"]), lw=self.line_width_pt)
+        ax.plot([x0, x1], [0.0, 0.0], "-", color=tuple(self.cfg.render_ground_rgb), lw=1.0)
+        draw_stick(ax, self.stick, q, tuple(self.cfg.render_robot_rgb), com_colour=tuple(self.cfg.render_com_rgb),
+                   sole_colour=tuple(self.cfg.render_sole_rgb), lw=self.line_width_pt)
         ax.set_xlim(x0, x1)
         ax.set_ylim(z0, z1)
         self.canvas.draw()
@@ -70,7 +70,7 @@ class MeshcatViewer:
         # stopped by close(), or when the viewer is garbage-collected (a long session making many envs)
         self._stop = weakref.finalize(self, self.session.stop)
         self.vis = self.session.vis
-        cfg = config["viz"]
+        cfg = config.viz
         self.shapes, _ = read_shapes(model)
         self.joints = sorted({s.joint for s in self.shapes if s.joint != 0})
         span = SimpleNamespace(q=np.array([model.posture("crouch"), model.posture("stand")]), t=np.zeros(2))
@@ -78,7 +78,7 @@ class MeshcatViewer:
         draw_routine(self.vis, "robot", model, self.shapes, Placement(), cfg)
         lo, hi = swept_box(model, self.shapes, [span], [0.0])
         set_side_camera(self.vis, lo, hi, cfg)
-        self.y_mark = marker_y(self.shapes, model, [span], cfg["marker_gap_m"])
+        self.y_mark = marker_y(self.shapes, model, [span], cfg.marker_gap_m)
         print(f"standup env: meshcat viewer at {self.session.url}", file=sys.stderr)
         self.frame_s = float(frame_s)
         self._shown_at = None

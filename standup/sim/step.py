@@ -27,10 +27,11 @@ import numpy as np
 from numba import njit
 from scipy.linalg import expm
 
-from standup.io.exceptions import InputError
+from standup.config.load import declared_setting
+from standup.config.sections import Config, Sim
 from standup.model import kernel
 from standup.model.envelope import TorqueSpeedEnvelope
-from standup.model.motor import MAX_STEP_S, MIN_STEP_S, MotorModel
+from standup.model.motor import MotorModel
 
 N_ACTIONS = 9
 #: Outcome codes of ``sim_step`` and their names.
@@ -86,57 +87,41 @@ M_AD00, M_AD01, M_AD10, M_AD11, M_BD0, M_BD1, M_AC0, M_AC1, M_BC, M_B10, M_B11 =
 N_MOTOR = 11
 
 
-def check_sim_config(config: dict, source="config") -> None:
-    """Range checks beyond type and sign (InputError naming ``source`` and the key)."""
-    dt = config["sim"]["control_dt_s"]
-    if not MIN_STEP_S <= dt <= MAX_STEP_S:
-        raise InputError(source, f"'sim.control_dt_s' must lie in {MIN_STEP_S}..{MAX_STEP_S} s, not {dt}")
-    if config["sim"]["episode_timeout_s"] < dt:
-        raise InputError(source, "'sim.episode_timeout_s' must be at least one control step")
-    if not 0 < config["sim"]["command_velocity_fraction"] <= 1:
-        raise InputError(source, "'sim.command_velocity_fraction' must lie in (0, 1]")
-    if config["reward"]["position_limits"] not in POSITION_LIMITS:
-        raise InputError(source, f"'reward.position_limits' must be one of {', '.join(POSITION_LIMITS)}")
-    if config["reward"]["torque_measure"] not in TORQUE_MEASURES:
-        raise InputError(source, f"'reward.torque_measure' must be one of {', '.join(TORQUE_MEASURES)}")
-
-
 #: Eq. 5's torque term per control step: the |tau| of the joints summed (the paper's overall torque) or averaged.
-TORQUE_MEASURES = ("sum", "mean")
+TORQUE_MEASURES = declared_setting("reward.torque_measure").choices
 
 
 #: Which position range the learner must stay in: "check" = the range ``standup check`` allows a
 #: routine (``standup.model.bounds.position_bounds``), "urdf" = the URDF limits +- [reward] limit_tolerance_rad.
-POSITION_LIMITS = ("check", "urdf")
+POSITION_LIMITS = declared_setting("reward.position_limits").choices
 
 
-def position_limits(model, config: dict) -> tuple[np.ndarray, np.ndarray, float]:
+def position_limits(model, config: Config) -> tuple[np.ndarray, np.ndarray, float]:
     """(lower (3,), upper (3,), tolerance) rad: leaving [lower - tolerance, upper + tolerance] is "limit"."""
-    if config["reward"]["position_limits"] == "check":
+    if config.reward.position_limits == "check":
         from standup.model.bounds import position_bounds
 
-        lower, upper = position_bounds(model, config)
+        lower, upper = position_bounds(model, config.checks)
         return lower, upper, 0.0
-    return model.limits.lower, model.limits.upper, config["reward"]["limit_tolerance_rad"]
+    return model.limits.lower, model.limits.upper, config.reward.limit_tolerance_rad
 
 
-def command_velocity_limits(model, config: dict) -> np.ndarray:
+def command_velocity_limits(model, sim: Sim) -> np.ndarray:
     """(2,) ankle and knee commanded-velocity clips (rad/s): ``[sim] command_velocity_fraction`` of
     the URDF velocity limits (NAO: the motors' no-load speed at the joint, 6.40 rad/s), at most
     ``max_command_velocity_rad_s``."""
-    limit = config["sim"]["command_velocity_fraction"] * np.asarray(model.limits.velocity[:2], float)
-    return np.minimum(limit, config["sim"]["max_command_velocity_rad_s"])
+    limit = sim.command_velocity_fraction * np.asarray(model.limits.velocity[:2], float)
+    return np.minimum(limit, sim.max_command_velocity_rad_s)
 
 
 def sim_params(model, config: dict) -> np.ndarray:
     """The simulator's parameter vector from a ``SagittalModel`` and a full configuration."""
-    check_sim_config(config)
     sim, reward = config["sim"], config["reward"]
     dt = sim["control_dt_s"]
     s = np.zeros(N_SIM)
     s[DT] = dt
     s[DV] = sim["velocity_increment_rad_s"]
-    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config)
+    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config.sim)
     s[MAX_STEPS] = max(1, int(round(sim["episode_timeout_s"] / dt)))
     s[LOWER:LOWER + 3], s[UPPER:UPPER + 3], s[LIMIT_TOL] = position_limits(model, config)
     crouch, stand = model.posture("crouch"), model.posture("stand")
@@ -352,7 +337,7 @@ class StandUpSim:
         self.sim = sim_params(model, config)
         self.command_velocity_limit = self.sim[VCMD_MAX:VCMD_MAX + 2].copy()  # rad/s, ankle and knee
         self.motor = MotorModel.from_config(config, self.sim[DT])
-        self.mot = motor_matrices(self.motor, config["sim"]["command_hold"])
+        self.mot = motor_matrices(self.motor, config.sim.command_hold)
         self.x = np.zeros(N_STATE)
         self.work = kernel.scratch()
         self.dt_s = float(self.sim[DT])
