@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 import csv
 import json
 import math
@@ -107,7 +108,7 @@ def test_ppo_batch_that_does_not_divide_the_rollout_is_bad_input(config):
     from standup.protocol.compare_learners import check_ppo_section
 
     with pytest.raises(InputError, match="batch_size"):
-        check_ppo_section({**config["ppo"], "batch_size": 300})
+        check_ppo_section(replace(config.ppo, batch_size=300))
 
 
 # --------------------------------------------------------------------------- the table, independently

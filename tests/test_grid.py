@@ -7,7 +7,7 @@ import itertools
 import pytest
 
 from standup.cli import main
-from standup.config.load import load_config
+from standup.config.load import load_config, overlay
 from standup.io.exceptions import InputError
 from standup.protocol.grid import PARAMETERS, grid_from_mapping, load_grid
 
@@ -16,7 +16,7 @@ FALLBACK = {"learning_rate": 0.1, "trace_decay": 0.9, "epsilon_half_life_episode
 
 def test_default_grid_is_five_values_of_each_parameter():
     config = load_config()
-    values = config["calibration"]["grid"]
+    values = config.calibration.grid.as_dict()
     assert set(values) == set(PARAMETERS)
     assert all(len(values[p]) == 5 for p in PARAMETERS)
 
@@ -24,7 +24,7 @@ def test_default_grid_is_five_values_of_each_parameter():
 def test_grid_sets_are_the_cartesian_product_in_file_order(tmp_path):
     path = tmp_path / "grid.toml"
     path.write_text("learning_rate = [0.1, 0.2]\ntrace_decay = [0.0, 0.9]\nepsilon_half_life_episodes = [10, 20, 40]\n")
-    grid = load_grid(path, {"learning": FALLBACK})
+    grid = load_grid(path, overlay(load_config(), {"learning": FALLBACK}))
     expected = [dict(zip(PARAMETERS, c)) for c in itertools.product([0.1, 0.2], [0.0, 0.9], [10.0, 20.0, 40.0])]
     assert grid.sets() == expected
     assert len(grid) == 12
@@ -33,7 +33,7 @@ def test_grid_sets_are_the_cartesian_product_in_file_order(tmp_path):
 def test_parameter_left_out_of_the_grid_keeps_its_learning_value(tmp_path):
     path = tmp_path / "grid.toml"
     path.write_text("learning_rate = [0.1, 0.2]\n")
-    grid = load_grid(path, {"learning": FALLBACK})
+    grid = load_grid(path, overlay(load_config(), {"learning": FALLBACK}))
     assert [s["trace_decay"] for s in grid.sets()] == [0.9, 0.9]
     assert [s["epsilon_half_life_episodes"] for s in grid.sets()] == [100.0, 100.0]
 
@@ -51,7 +51,7 @@ def test_bad_grid_is_input_error_naming_the_parameter(tmp_path, text, named):
     path = tmp_path / "grid.toml"
     path.write_text(text)
     with pytest.raises(InputError) as err:
-        load_grid(path, {"learning": FALLBACK})
+        load_grid(path, overlay(load_config(), {"learning": FALLBACK}))
     assert named in str(err.value) and str(path) in str(err.value)
 
 

@@ -1,7 +1,6 @@
 """The optimal routine is an optimum: cheaper than stock, learned and perturbed feasible routines; every
 sample feasible; grid-converged; passes standup check; CLI files; third column of evaluate."""
 
-import copy
 import csv
 import json
 import math
@@ -12,7 +11,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from standup.cli import main
-from standup.config.load import load_config
+from standup.config.load import load_config, overlay
 from standup.evaluate.checks import check_route
 from standup.evaluate.energy import evaluate_motion, motion_from_route
 from standup.evaluate.routines import stock_routine
@@ -27,8 +26,7 @@ COARSE = {"knot_spacing_s": 0.05, "sample_dt_s": 0.01}
 
 
 def with_optimal(config, **keys):
-    config = copy.deepcopy(config)
-    config["optimal"].update(keys)
+    config = overlay(config, {"optimal": keys})
     return config
 
 
@@ -137,8 +135,7 @@ def test_upright_torso_rule_is_refused_and_evaluate_keeps_two_columns(model, con
     from standup.io.exceptions import InputError
     from standup.optimal.column import optimal_motion
 
-    upright = copy.deepcopy(config)
-    upright["sim"]["torso_pitch"] = "upright"
+    upright = overlay(config, {"sim": {"torso_pitch": "upright"}})
     with pytest.raises(InputError, match="torso"):
         optimal_route(model, upright)
     notes = []
@@ -411,8 +408,7 @@ def test_the_cached_optimum_depends_on_the_motors(model):
     from standup.optimal.column import _cache_key
 
     base = load_config()
-    weaker = copy.deepcopy(base)
-    weaker["electrical"]["gear_efficiency"] = 0.5
+    weaker = overlay(base, {"electrical": {"gear_efficiency": 0.5}})
     assert _cache_key(model, base, 4.0) != _cache_key(model, weaker, 4.0)
 
 

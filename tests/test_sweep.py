@@ -17,11 +17,13 @@ from protocol_toy import toy_reward, toy_task
 
 from standup.io.exceptions import InputError
 from standup.protocol.calibration import CALIBRATION_CSV, run_calibration
+from standup.config.load import load_config, overlay
 from standup.protocol.grid import PARAMETERS, grid_from_mapping
 from standup.protocol.sweep import RunStore, derive_seed
 
 TESTS = Path(__file__).parent
-CONFIG = {"calibration": {"runs": 2, "best_runs": 4, "seed": 7}, "learning": {}}
+CONFIG_CHANGES = {"calibration": {"runs": 2, "best_runs": 4, "seed": 7}}
+CONFIG = overlay(load_config(), CONFIG_CHANGES)
 GRID = {"learning_rate": [0.1, 0.2, 0.4], "trace_decay": [0.5, 0.8], "epsilon_half_life_episodes": [50.0, 100.0]}
 
 
@@ -88,7 +90,7 @@ def test_store_refuses_runs_made_with_other_arguments(tmp_path):
     with pytest.raises(InputError, match="different arguments.*runs"):
         run_calibration(None, CONFIG, grid(), runs=3, out_dir=tmp_path, workers=1, progress=False,
                         task=toy_task, payload={})
-    other_seed = {**CONFIG, "calibration": {**CONFIG["calibration"], "seed": 8}}
+    other_seed = overlay(CONFIG, {"calibration": {"seed": 8}})
     with pytest.raises(InputError, match="different arguments"):
         run_calibration(None, other_seed, grid(), out_dir=tmp_path, workers=1, progress=False,
                         task=toy_task, payload={})
@@ -114,9 +116,10 @@ SCRIPT = textwrap.dedent("""
     sys.path.insert(0, {tests!r})
     from protocol_toy import toy_task
     from standup.protocol.calibration import run_calibration
+    from standup.config.load import load_config, overlay
     from standup.protocol.grid import grid_from_mapping
     grid = grid_from_mapping({grid!r}, "test", {{}})
-    run_calibration(None, {config!r}, grid, out_dir={out!r}, workers=2, progress=False, task=toy_task,
+    run_calibration(None, overlay(load_config(), {config!r}), grid, out_dir={out!r}, workers=2, progress=False, task=toy_task,
                     payload={{"log": {log!r}, "sleep_s": 0.15}})
 """)
 
@@ -125,7 +128,7 @@ SCRIPT = textwrap.dedent("""
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_sweep_killed_by_a_signal_resumes_without_redoing_finished_runs(tmp_path, sig):
     out, log = tmp_path / "out", tmp_path / "log1.txt"
-    script = SCRIPT.format(tests=str(TESTS), grid=GRID, config=CONFIG, out=str(out), log=str(log))
+    script = SCRIPT.format(tests=str(TESTS), grid=GRID, config=CONFIG_CHANGES, out=str(out), log=str(log))
     proc = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
     runs = out / "runs"
     deadline = time.monotonic() + 120

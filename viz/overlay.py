@@ -7,6 +7,8 @@ import json
 
 from viz.scene import rgb_hex
 
+from standup.config.sections import Viz
+
 #: Element ids in the page (tests and scripts find the overlay by them).
 LEGEND_ID, TIME_ID = "standup-legend", "standup-time"
 #: Height (px) of the legend bar under the 3-D view (the view shrinks by as much: nothing is hidden).
@@ -18,7 +20,7 @@ def _swatch(rgb, opacity: float = 1.0) -> str:
             f'background:#{rgb_hex(rgb):06x};opacity:{opacity:g}"></span>')
 
 
-def legend_entries(labels: list[str], layout: str, cfg: dict) -> list[tuple[tuple, float, str]]:
+def legend_entries(labels: list[str], layout: str, cfg: Viz) -> list[tuple[tuple, float, str]]:
     """(rgb, opacity, text) of each legend line: the robots (their routines' labels), then the markers."""
     entries = [(tuple(cfg.robot_rgb), 1.0, f"{labels[0]}" + (" (white robot, left)" if len(labels) > 1 and layout == "side"
                                                                 else " (white robot)"))]
@@ -31,7 +33,7 @@ def legend_entries(labels: list[str], layout: str, cfg: dict) -> list[tuple[tupl
     return entries
 
 
-def overlay_html(labels: list[str], layout: str, duration_s: float, cfg: dict) -> str:
+def overlay_html(labels: list[str], layout: str, duration_s: float, cfg: Viz) -> str:
     """The legend bar under the 3-D view with a time readout that follows meshcat's animation: the
     largest clip time while playing, the routine's end once it has played through."""
     rows = " ".join(f'<span style="margin-right:18px;white-space:nowrap">{_swatch(rgb, a)}{html.escape(text)}</span>'

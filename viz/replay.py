@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from viz.preview import write_html
 from viz.scene import (
@@ -51,7 +52,7 @@ def simulated_track(record, times) -> tuple[Track, np.ndarray]:
     return track, base
 
 
-def write_replay_html(out: str | Path, model, route, record, config: dict) -> Path:
+def write_replay_html(out: str | Path, model, route, record, config: Config) -> Path:
     """Write the replay as one self-contained page (atomically)."""
     cfg = config.viz
     shapes, _ = read_shapes(model)

@@ -11,6 +11,8 @@ from meshcat.animation import Animation
 from viz.shapes import Shape, corners, joint_placements
 from viz.timeline import Track
 
+from standup.config.sections import Viz
+
 #: Three.js cylinders run along their local y axis, URDF cylinders along z: turn y onto z.
 _Y_TO_Z = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float)
 
@@ -48,7 +50,7 @@ def shape_geometry(shape: Shape):
     return mg.Sphere(shape.size[0]), np.eye(4)
 
 
-def shape_colour(shape: Shape, cfg: dict) -> tuple[tuple, float]:
+def shape_colour(shape: Shape, cfg: Viz) -> tuple[tuple, float]:
     """(rgb, opacity) of a shape: its URDF colour, or ``robot_rgb`` when the URDF gives none
     (Pinocchio then reports opaque black, which would also vanish against the dark background)."""
     if tuple(shape.rgba) == (0.0, 0.0, 0.0, 1.0):
@@ -88,7 +90,7 @@ def marker_y(shapes, model, tracks, gap_m: float) -> float:
     return float(y_min - gap_m)
 
 
-def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: dict) -> None:
+def draw_routine(vis, name: str, model, shapes, place: Placement, cfg: Viz) -> None:
     """Set the static objects of one routine under ``/meshcat/<name>``: shapes in their joint
     frames, the sole plate, and the CoM / CoM-projection / ZMP markers."""
     root = vis[name]
@@ -160,7 +162,7 @@ def swept_box(model, shapes, tracks, offsets) -> tuple[np.ndarray, np.ndarray]:
     return np.min(los, axis=0), np.max(his, axis=0)
 
 
-def set_side_camera(vis, lo, hi, cfg: dict) -> dict:
+def set_side_camera(vis, lo, hi, cfg: Viz) -> dict:
     """Look at the sagittal plane from the side (from -y, along +y): x runs left to right on
     screen, z up, framing the box (lo, hi) (x, z) enlarged by ``camera_margin``.
 
@@ -185,7 +187,7 @@ def set_side_camera(vis, lo, hi, cfg: dict) -> dict:
             "fov_deg": fov}
 
 
-def set_backdrop(vis, cfg: dict) -> None:
+def set_backdrop(vis, cfg: Viz) -> None:
     """Plain background colours and a floor under the sole plate; hide meshcat's grid (seen from
     the side its lines converge on a horizon through the robot) and axes (they would sit on the
     foot and read as markers)."""

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.evaluate.energy import motion_from_route
 from standup.model.route import Route
 
@@ -30,7 +31,7 @@ def frame_times(duration_s: float, rate_hz: float) -> np.ndarray:
     return np.minimum(np.arange(n) / rate_hz, duration_s)
 
 
-def make_track(name: str, route: Route, model, times: np.ndarray, config: dict) -> Track:
+def make_track(name: str, route: Route, model, times: np.ndarray, config: Config) -> Track:
     """Sample ``route`` at ``times`` (s): joint angles interpolated linearly (held at the last
     posture past the end), CoM from Pinocchio, and the ZMP exactly as ``standup evaluate`` gets
     it: ``model.zmp`` on the ``[evaluation]`` grid with the exact (spline) velocities and

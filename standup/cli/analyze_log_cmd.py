@@ -6,6 +6,7 @@ import math
 import sys
 
 from standup.config.load import config_to_toml, load_config
+from standup.config.sections import Config
 from standup.evaluate import report
 from standup.evaluate.energy import Motion, evaluate_motion
 from standup.io.exceptions import InputError
@@ -26,7 +27,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def analyze(model, log, config: dict):
+def analyze(model, log, config: Config):
     """(measured Evaluation, motor-model Evaluation of the same motion, torque-constant fit dict)."""
     if log.current() is None:
         raise InputError(log.source, "no current columns (e.g. LKneePitch_current): analyze-log needs measured currents")

@@ -8,6 +8,7 @@ import shutil
 import sys
 
 from standup.cli.calibrate_cmd import add_run_options
+from standup.config.sections import Config
 
 
 def add_parser(sub) -> None:
@@ -19,7 +20,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def checked_winner(model, config: dict, result, notes: list[str]) -> dict:
+def checked_winner(model, config: Config, result, notes: list[str]) -> dict:
     """Choose the routine among ``result``'s runs as ``standup reproduce`` does
     (``standup.protocol.reproduce.select_winner``, ``[reproduce] require_check``) and check it. Returns
     {record, paper_pick, passed, failed (check names)}."""
@@ -32,7 +33,7 @@ def checked_winner(model, config: dict, result, notes: list[str]) -> dict:
             "failed": [c.name for c in report.failed]}
 
 
-def record_selection(result, choice: dict, config: dict, notes: list[str]) -> None:
+def record_selection(result, choice: dict, config: Config, notes: list[str]) -> None:
     """Make ``winner/`` and ``best.json`` name the chosen run and say how it was chosen and checked."""
     from standup.io.files import atomic_write_json
     from standup.protocol.calibration import BEST_JSON, WINNER_DIR, _replace_dir

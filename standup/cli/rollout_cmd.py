@@ -43,7 +43,7 @@ def run(args) -> int:
         "q_table": str(q_path), "urdf": str(model.urdf_path), "config": config_path or "defaults",
         "greedy_outcome": rollout.outcome, "greedy_reward": rollout.reward,
         "greedy_duration_s": rollout.route.duration_s, "greedy_steps": len(rollout.route) - 1,
-        "binning": binning, "configuration": config})
+        "binning": binning, "configuration": config.as_dict()})
     print(f"{q_path}: greedy route {rollout.outcome}, reward {rollout.reward:.4f}, "
           f"{rollout.route.duration_s:.2f} s -> {out}")
     return 0

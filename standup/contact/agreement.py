@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.evaluate.energy import (
     JOINTS,
     evaluate_motion,
@@ -24,7 +25,7 @@ def _per_joint(values) -> dict:
     return {j: float(v) for j, v in zip(JOINTS, values)}
 
 
-def agreement(model, record, route: Route, config: dict, evaluation=None) -> dict:
+def agreement(model, record, route: Route, config: Config, evaluation=None) -> dict:
     """The agreement block of summary.json (SI units; ``*_pct`` = 100 (MuJoCo - ours) / |ours|).
 
     * tracking: simulated joint angle against the commanded route and against the motor model's
@@ -44,7 +45,7 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
     cmd_err = q - record.command
     ref_err = q - record.q_ref
     rnea = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
-    rotor = config.simulate["rotor_inertia_kg_m2"] * qdd
+    rotor = config.simulate.rotor_inertia_kg_m2 * qdd
     d_tau = tau - (rnea + rotor)
     zmp_sim = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     contact = record.normal_force > 0

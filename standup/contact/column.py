@@ -5,13 +5,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from standup.config.sections import Config
 from standup.io.exceptions import CheckFailed, InputError
 
 ROUTINES = ("stock", "learned", "optimal")
 KEYS = ("mean_abs_power_w", "lost_energy")
 
 
-def mujoco_column(model, config: dict, learned_route, out_dir: str | Path, notes: list[str]) -> dict:
+def mujoco_column(model, config: Config, learned_route, out_dir: str | Path, notes: list[str]) -> dict:
     """Simulate the stock routine, the learned 4 s routine and the optimum (when it solves) in
     MuJoCo; write each run's files under ``out_dir/<routine>/`` and return, per routine, its verdict
     and MuJoCo/evaluate totals. Without the ``mujoco`` package: ``{"available": False, ...}`` and

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.files import atomic_write_bytes, atomic_write_json, atomic_write_text
 
 JOINTS = ("ankle", "knee", "hip")
@@ -26,7 +27,7 @@ def simulation_csv_text(record, stride: int) -> str:
     return "\n".join(lines) + "\n"
 
 
-def summary_dict(model, route_path, record, verdict, agreement: dict, config: dict) -> dict:
+def summary_dict(model, route_path, record, verdict, agreement: dict, config: Config) -> dict:
     """summary.json: the verdict and its measures, the agreement with our model, and how the run was set up."""
     return {
         "verdict": verdict.name, "stood": verdict.stood, "reasons": verdict.reasons, "measures": verdict.measures,
@@ -40,7 +41,7 @@ def summary_dict(model, route_path, record, verdict, agreement: dict, config: di
                   "saturated_share": _per_joint(np.mean(np.abs(record.tau) >= record.limit * (1 - 1e-9), axis=0)),
                   "min_torque_limit_nm": _per_joint(record.limit.min(axis=0))},
         "engine": _engine(),
-        "simulate": dict(config.simulate),
+        "simulate": config.simulate.as_dict(),
     }
 
 
@@ -103,7 +104,7 @@ def write_figure(path: Path, model, record, verdict, evaluation, zmp_sim, lift_t
 
 
 def write_outputs(out: Path, model, route_path, record, verdict, agreement: dict, evaluation, zmp_sim,
-                  config: dict) -> dict:
+                  config: Config) -> dict:
     """Write simulation.csv, summary.json and the figure into ``out``; returns the summary."""
     sim = config.simulate
     stride = int(round(sim.record_dt_s / sim.servo_period_s))

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 
 #: The pip extra that installs MuJoCo (pyproject.toml).
@@ -105,7 +106,7 @@ def _joint_axis(pin_joint) -> np.ndarray:
             "JointModelRZ": np.array([0, 0, 1.0])}[name]
 
 
-def build_contact_model(model, config: dict) -> ContactModel:
+def build_contact_model(model, config: Config) -> ContactModel:
     """The MuJoCo model of ``model`` (a SagittalModel): every mass, CoM, inertia, joint placement,
     axis, position limit and effort limit comes from the URDF as Pinocchio read it (plus the
     drives' reflected rotor inertia ``[simulate] rotor_inertia_kg_m2``, which a URDF does not
@@ -132,7 +133,7 @@ def build_contact_model(model, config: dict) -> ContactModel:
         set_inertia(body, *model.link_inertia(k + 1))
         body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[float(c) for c in _joint_axis(ff.joints[jid])],
                        range=[float(model.limits.lower[k]), float(model.limits.upper[k])],
-                       limited=mujoco.mjtLimited.mjLIMITED_TRUE, armature=float(sim["rotor_inertia_kg_m2"]))
+                       limited=mujoco.mjtLimited.mjLIMITED_TRUE, armature=float(sim.rotor_inertia_kg_m2))
         effort = float(model.limits.effort[k])
         spec.add_actuator(name=f"{name}_servo", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                           gaintype=mujoco.mjtGain.mjGAIN_FIXED, biastype=mujoco.mjtBias.mjBIAS_AFFINE,

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.contact.model import build_contact_model, require_mujoco, sole_contact
 from standup.contact.servo import Servo
 from standup.evaluate.differentiate import spline_derivatives
@@ -44,7 +45,7 @@ class SimulationRecord:
     gains: dict
 
 
-def check_simulate_config(config: dict) -> None:
+def check_simulate_config(config: Config) -> None:
     """InputError for [simulate] steps that do not nest (each key's own range is checked at load)."""
     sim = config.simulate
     dt, period = sim.timestep_s, sim.servo_period_s
@@ -65,7 +66,7 @@ def commands_at(route: Route, t) -> np.ndarray:
     return np.where((t > route.t[-1])[:, None], route.q[-1], q)
 
 
-def simulate_route(model, route: Route, config: dict) -> SimulationRecord:
+def simulate_route(model, route: Route, config: Config) -> SimulationRecord:
     """Put the robot at the route's first posture on the floor, let the contact settle for
     ``preroll_s``, then play the route and hold its last posture for ``settle_s``. Records one
     sample per servo period; stops early when the foot pitches beyond ``fall_pitch_rad`` (it has

@@ -22,11 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.model.envelope import TorqueSpeedEnvelope
 from standup.model.motor import MotorModel
 
 
-def envelope_for(model, config: dict) -> tuple[TorqueSpeedEnvelope | None, str]:
+def envelope_for(model, config: Config) -> tuple[TorqueSpeedEnvelope | None, str]:
     """The torque-speed envelope the servos obey, and why. ``[simulate] torque_speed_envelope``:
     "on", "off", or "auto" = on when the URDF's velocity limits are the no-load speed of the
     ``[electrical]`` motors behind their gear (within ``envelope_match_fraction``), i.e. the URDF
@@ -50,7 +51,7 @@ def envelope_for(model, config: dict) -> tuple[TorqueSpeedEnvelope | None, str]:
 class Servo:
     """The three joint servos (ankle, knee, hip) of one simulation."""
 
-    def __init__(self, model, config: dict, q0, timestep_s: float):
+    def __init__(self, model, config: Config, q0, timestep_s: float):
         sim = config.simulate
         self.motor = MotorModel.from_config(config, timestep_s)
         w = 2.0 * np.pi * sim.servo_bandwidth_hz

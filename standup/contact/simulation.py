@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.contact.agreement import agreement
 from standup.contact.run import SimulationRecord, simulate_route
 from standup.contact.verdict import Verdict, judge
@@ -25,7 +26,7 @@ class SimulationResult:
     zmp_simulated: np.ndarray
 
 
-def simulate(model, route: Route, config: dict, evaluation: Evaluation | None = None) -> SimulationResult:
+def simulate(model, route: Route, config: Config, evaluation: Evaluation | None = None) -> SimulationResult:
     """Simulate ``route`` on ``model`` (a SagittalModel) with ``config``'s [simulate] section."""
     record = simulate_route(model, route, config)
     verdict = judge(record, model, config)

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from standup.config.sections import Config
+
 #: In order of precedence: the first that applies is the verdict.
 VERDICTS = ("fell", "tipped", "slipped", "short", "stood")
 
@@ -24,7 +26,7 @@ class Verdict:
         return self.name == "stood"
 
 
-def judge(record, model, config: dict) -> Verdict:
+def judge(record, model, config: Config) -> Verdict:
     """Judge a SimulationRecord by ``[simulate]``:
 
     * fell: the foot pitched beyond ``fall_pitch_rad``, or the CoM sank below

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.evaluate.differentiate import spline_derivatives
 from standup.model.bounds import position_bounds
 from standup.model.route import Route
@@ -139,7 +140,7 @@ def judged_times(t: np.ndarray, cycle_s: float) -> np.ndarray:
     return np.append(start + np.repeat(steps / parts, parts) * j, t[-1])
 
 
-def exact_motion(route: Route, model, config: dict, between_samples: bool = True) -> ExactMotion:
+def exact_motion(route: Route, model, config: Config, between_samples: bool = True) -> ExactMotion:
     """The route's exact motion (see ExactMotion) with its torques and ground wrench, computed once
     for every check that judges derivatives; ``between_samples`` False: at the samples only."""
     t = judged_times(route.t, config.checks.cycle_s) if between_samples else route.t
@@ -150,7 +151,7 @@ def exact_motion(route: Route, model, config: dict, between_samples: bool = True
     return ExactMotion(t, row, q, v, a, tau, wrench)
 
 
-def effort_check(motion: ExactMotion, model, config: dict) -> CheckResult:
+def effort_check(motion: ExactMotion, model, config: Config) -> CheckResult:
     """|RNEA torque| of the exact motion within ``effort_limit_fraction`` x the URDF effort."""
     c = config.checks
     tau = motion.tau
@@ -160,7 +161,7 @@ def effort_check(motion: ExactMotion, model, config: dict) -> CheckResult:
                    rows=motion.row)
 
 
-def zmp_check(motion: ExactMotion, model, config: dict) -> CheckResult:
+def zmp_check(motion: ExactMotion, model, config: Config) -> CheckResult:
     """The exact motion's ZMP at least ``zmp_margin_m`` inside the sole, the feet on the ground."""
     c = config.checks
     t, wrench = motion.t, motion.wrench
@@ -181,7 +182,7 @@ def zmp_check(motion: ExactMotion, model, config: dict) -> CheckResult:
     return res
 
 
-def torque_speed_check(motion: ExactMotion, model, config: dict) -> CheckResult:
+def torque_speed_check(motion: ExactMotion, model, config: Config) -> CheckResult:
     """The motors' torque-speed line (``standup.evaluate.torque_speed``) on the exact motion, its worst time
     reported with the data row it falls in."""
     from standup.evaluate.torque_speed import torque_speed_check as on_motion
@@ -199,7 +200,7 @@ def torque_speed_check(motion: ExactMotion, model, config: dict) -> CheckResult:
 MOTION_CHECKS = {"effort": effort_check, "zmp": zmp_check, "torque_speed": torque_speed_check}
 
 
-def end_check(route: Route, model, config: dict) -> CheckResult:
+def end_check(route: Route, model, config: Config) -> CheckResult:
     """The last sample within ``end_tolerance_rad`` of ``end_posture`` at every joint."""
     c = config.checks
     names = model.joint_names
@@ -216,7 +217,7 @@ def end_check(route: Route, model, config: dict) -> CheckResult:
                        float(route.t[-1]), names[j])
 
 
-def duration_check(route: Route, config: dict) -> CheckResult:
+def duration_check(route: Route, config: Config) -> CheckResult:
     """The route lasts between ``min_duration_s`` and ``max_duration_s``."""
     c = config.checks
     lo, hi = c.min_duration_s, c.max_duration_s
@@ -230,7 +231,7 @@ def duration_check(route: Route, config: dict) -> CheckResult:
                        float(slack), "s", len(route) - 1, float(route.t[-1]))
 
 
-def check_route(route: Route, model, config: dict) -> CheckReport:
+def check_route(route: Route, model, config: Config) -> CheckReport:
     """Run every check on ``route`` with ``model`` (a SagittalModel) and ``config.checks``.
 
     A route with non-finite values or time that does not increase fails those checks, and the

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.evaluate import report
 from standup.evaluate.energy import compare_metrics, evaluate_motion, motion_from_route
 from standup.evaluate.routines import stock_routine
@@ -27,7 +28,7 @@ def is_route_csv(path: str | Path) -> bool:
     return tuple(c.strip() for c in first.strip().split(",")) == ROUTE_HEADER
 
 
-def stock_motion(model, config: dict):
+def stock_motion(model, config: Config):
     """The reconstructed stock routine (minimum-jerk Crouch -> Stand) as a Motion."""
     ev = config.evaluation
     route = stock_routine(model, ev.routine_duration_s, ev.dt_s)
@@ -47,7 +48,7 @@ RECONSTRUCTIONS = {
 BAND_KEYS = ("electrical_power_w", "electrical_power_per_motor_w", "lost_energy", "mean_abs_power_w")
 
 
-def stock_reconstructions(model, config: dict) -> dict:
+def stock_reconstructions(model, config: Config) -> dict:
     """name -> Route (or None when the model has no posture for it) of each stock reconstruction, lasting
     ``[evaluation] routine_duration_s`` at ``dt_s``."""
     from standup.evaluate.routines import VIA_POSTURE, via_posture_routine
@@ -59,7 +60,7 @@ def stock_reconstructions(model, config: dict) -> dict:
     return out
 
 
-def baseline_band(model, config: dict, routine_metrics: dict) -> dict:
+def baseline_band(model, config: Config, routine_metrics: dict) -> dict:
     """The routine's savings against each stock reconstruction (``RECONSTRUCTIONS``) and their range: how
     much the headline depends on how NAO's unpublished stock trajectory is reconstructed. Each
     reconstruction is evaluated like any route and checked with ``standup check``."""
@@ -110,7 +111,7 @@ def band_markdown(band: dict, la: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def load_motion(spec: str | Path, model, config: dict, label: str | None = None, read_log=None):
+def load_motion(spec: str | Path, model, config: Config, label: str | None = None, read_log=None):
     """A Motion from 'stock', a route CSV or (detected by the header) a measured log, which
     ``read_log(path, model, config, label) -> Motion`` reads (for NAO: ``standup.nao.log_motion.read_log_motion``).
     Without ``read_log`` a file that is not a route CSV is bad input."""
@@ -132,7 +133,7 @@ def load_motion(spec: str | Path, model, config: dict, label: str | None = None,
         raise
 
 
-def write_comparison(out_dir: Path, model, config: dict, routine, baseline, header: str = "", extra: dict | None = None,
+def write_comparison(out_dir: Path, model, config: Config, routine, baseline, header: str = "", extra: dict | None = None,
                      optimal=None, band: bool | None = None):
     """Evaluate both motions and write metrics.json, report.md, config.toml and the figures; with an
     ``optimal`` Motion, also its metrics and the fraction of the possible saving (third column); with

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.evaluate import differentiate
 from standup.io.exceptions import InputError
 from standup.model.electrical import DCMotorModel, electrical_power_w
@@ -67,7 +68,7 @@ ROUTE_DIFFERENTIATION = {"method": "spline", "window_s": None,
                                        "spline_derivatives), evaluated on the evaluation grid; no smoothing"}
 
 
-def motion_from_route(route: Route, config: dict, label: str = "route") -> Motion:
+def motion_from_route(route: Route, config: Config, label: str = "route") -> Motion:
     """A route on the evaluation grid with its exact derivatives: the not-a-knot cubic spline through
     its samples (``differentiate.spline_derivatives``), evaluated on the grid (its own samples when
     it is already on it). Nothing is smoothed: a route file is what the robot is asked to do."""
@@ -83,7 +84,7 @@ def motion_from_route(route: Route, config: dict, label: str = "route") -> Motio
     return Motion(t, q, v, a, None, label, notes, dict(ROUTE_DIFFERENTIATION))
 
 
-def motion_from_measured(route: Route, current: np.ndarray | None, source, config: dict, label: str = "log") -> Motion:
+def motion_from_measured(route: Route, current: np.ndarray | None, source, config: Config, label: str = "log") -> Motion:
     """A measured motion (planar angles ``route`` (rad) at the recorded times, merged currents (A) or
     None) on the evaluation grid. Irregular steps up to ``[sensor_log] max_gap_s`` are interpolated
     linearly and reported in ``notes``; longer gaps are bad input naming ``source``."""
@@ -162,7 +163,7 @@ class Evaluation:
     metrics: dict
 
 
-def evaluate_motion(model, motion: Motion, config: dict) -> Evaluation:
+def evaluate_motion(model, motion: Motion, config: Config) -> Evaluation:
     """Torques, power, CoM, ZMP and current of a motion, and its metrics (the keys of docs/formats.md)."""
     q, v, a, t = motion.q, motion.v, motion.a, motion.t
     tau = np.array([model.rnea(q[i], v[i], a[i]) for i in range(len(t))])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from standup.config.load import RANGES, default_config
+from standup.config.sections import Config
 from standup.evaluate.checks import CHECK_DESCRIPTIONS, CHECK_NAMES
 
 #: What each bound limits, by dotted key (every key of [limits], and the checks' own bounds).
@@ -21,14 +22,14 @@ LIMIT_MEANINGS = {
 }
 
 
-def _value(config: dict, dotted: str):
+def _value(config: Config, dotted: str):
     node = config
     for part in dotted.split("."):
         node = node[part]
     return node
 
 
-def limits_markdown(config: dict | None = None) -> str:
+def limits_markdown(config: Config | None = None) -> str:
     """A Markdown table: each bound, its default, its declared range, and what it limits."""
     config = default_config() if config is None else config
     lines = ["| key | default | allowed | bounds |", "| --- | --- | --- | --- |"]

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from standup.config.sections import Config
 from standup.evaluate.paper import paper_results  # noqa: E402
 from standup.io.files import atomic_write_bytes  # noqa: E402
 
@@ -148,7 +149,7 @@ def com_png(path: Path, evals) -> Path:
     return _save(fig, path)
 
 
-def write_figures(out_dir: str | Path, evals, extra_current=None, model=None, config: dict | None = None) -> list[Path]:
+def write_figures(out_dir: str | Path, evals, extra_current=None, model=None, config: Config | None = None) -> list[Path]:
     """The figures for one or more ``Evaluation``s, each routine a line of its own colour in every
     panel (routine, baseline, optimal in that order). ``extra_current``: optional (label, t,
     current (N, 3)) drawn dashed in the current figure (e.g. the motor model beside a measured
@@ -157,7 +158,7 @@ def write_figures(out_dir: str | Path, evals, extra_current=None, model=None, co
     paths = [_save(_per_joint("fig4_joint_angles.png", evals, lambda e: e.motion.q, "angle (rad)",
                               FIGURES["fig4_joint_angles.png"]), out / "fig4_joint_angles.png")]
     if model is not None and config is not None:
-        paths.append(stick_figure_png(out / "fig5_stick_figures.png", model, evals, int(config.evaluation["fig5_postures"])))
+        paths.append(stick_figure_png(out / "fig5_stick_figures.png", model, evals, int(config.evaluation.fig5_postures)))
     extra = [(label, t, y, "--") for label, t, y in (extra_current or [])]
     cur_label = " / ".join(sorted({"measured" if e.current_source == "measured" else "estimated (DC motor model)"
                                    for e in evals}))

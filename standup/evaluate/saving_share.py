@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from standup.config.sections import Config
 from standup.evaluate.energy import JOINTS, evaluate_motion
 
 #: Metrics that get a saving fraction (every one where less is better).
@@ -44,7 +45,7 @@ def fractions(routine: dict, baseline: dict, optimal: dict) -> dict:
             "joints": {j: one(routine["joints"][j], baseline["joints"][j], optimal["joints"][j]) for j in JOINTS}}
 
 
-def evaluate_optimum(model, config: dict, optimal, routine_metrics: dict, baseline_metrics: dict) -> dict:
+def evaluate_optimum(model, config: Config, optimal, routine_metrics: dict, baseline_metrics: dict) -> dict:
     """Metrics of the optimal Motion and the saving fractions, to merge into a comparison's metrics."""
     ev = evaluate_motion(model, optimal, config)
     return {"optimal": ev.metrics, "saving_fraction": fractions(routine_metrics, baseline_metrics, ev.metrics),

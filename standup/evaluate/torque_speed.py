@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.evaluate.checks import CheckResult
 from standup.evaluate.differentiate import spline_derivatives
 from standup.model.envelope import TorqueSpeedEnvelope
@@ -28,7 +29,7 @@ def torque_speed_result(t, q, qd, tau, names, envelope: TorqueSpeedEnvelope) -> 
     return CheckResult("torque_speed", passed, detail, float(usage[i, j]), 1.0, s, "", i, float(t[i]), names[j])
 
 
-def route_torque_speed(route, model, config: dict) -> CheckResult:
+def route_torque_speed(route, model, config: Config) -> CheckResult:
     """The torque-speed check of a route as sent: its samples' exact derivatives
     (``spline_derivatives``), Pinocchio RNEA torques, the envelope of ``[electrical]``."""
     q, qd, qdd = spline_derivatives(route.t, route.q)
@@ -36,7 +37,7 @@ def route_torque_speed(route, model, config: dict) -> CheckResult:
     return torque_speed_result(route.t, q, qd, tau, model.joint_names, TorqueSpeedEnvelope.from_config(config))
 
 
-def torque_speed_check(motion, model, config: dict) -> CheckResult:
+def torque_speed_check(motion, model, config: Config) -> CheckResult:
     """The check on an already computed exact motion (any object with ``t``, ``q``, ``v`` (rad/s) and
     ``tau`` (N m) arrays, e.g. the checks' shared exact motion), for a table of motion checks."""
     return torque_speed_result(motion.t, motion.q, motion.v, motion.tau, model.joint_names,

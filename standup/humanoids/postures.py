@@ -7,6 +7,7 @@ from typing import Callable
 import numpy as np
 from scipy.optimize import brentq
 
+from standup.config.sections import Reduce
 from standup.io.exceptions import InputError
 
 ANKLE, KNEE, HIP = 0, 1, 2
@@ -39,7 +40,7 @@ def solve_ankle(com_x: Callable[[np.ndarray], float], knee: float, target_x: flo
 
 
 def derive_postures(com_x: Callable[[np.ndarray], float], lower, upper, heel_x: float, toe_x: float,
-                    overrides: dict[str, dict[str, float]], cfg: dict, source=None) -> tuple[dict, dict]:
+                    overrides: dict[str, dict[str, float]], cfg: Reduce, source=None) -> tuple[dict, dict]:
     """Stand and Crouch (rad, NAO signs) and a note on how each was found.
 
     Stand: knee at ``stand_knee_rad`` (clipped ``limit_margin_rad`` inside its limits), trunk upright,

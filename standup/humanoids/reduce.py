@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from standup.config.sections import Config
 from standup.humanoids.mapping import SAGITTAL_JOINTS, SIDES, LegMapping, PostureFile
 from standup.io.exceptions import InputError
 from standup.model.urdf_check import captured_stderr, validate_urdf
@@ -249,7 +250,7 @@ def _segment_points(full: FullRobot, data: pin.Data, joint_sets: dict[str, set[i
 
 
 # ----------------------------------------------------------------------------------- reduction
-def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, config: dict) -> ReducedRobot:
+def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, config: Config) -> ReducedRobot:
     """Lump the full robot into foot, shank, thigh and trunk (both legs merged) at the reference posture."""
     cfg = config.reduce
     model, src = full.model, full.urdf_path

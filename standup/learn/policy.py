@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.learn import qlambda as ql
 from standup.model.route import Route
@@ -25,7 +26,7 @@ REQUIRED = ("angle_bin_rad", "velocity_bin_rad_s", "ankle_low_rad", "knee_low_ra
             "velocity_range_rad_s", "shape", "joint_lower_rad", "joint_upper_rad", "limit_tolerance_rad", "n_actions")
 
 
-def binning_arrays(model, config: dict) -> dict:
+def binning_arrays(model, config: Config) -> dict:
     """The binning the learner uses for ``model`` and ``config``, as q_table.npz stores it: bin
     sizes (rad, rad/s), the lowest ankle and knee bin edges (rad), the velocity bins either side of
     0 and the configured velocity range (rad/s), the table's shape (ankle, knee, ankle velocity,
@@ -74,7 +75,7 @@ class Policy:
     """The greedy policy of a Q table over the learner's binning (ties to the lowest action, as
     the learner's own greedy rollout). ``Policy.load(path, model, config)`` reads q_table.npz."""
 
-    def __init__(self, q: np.ndarray, model, config: dict, source: str | Path | None = None):
+    def __init__(self, q: np.ndarray, model, config: Config, source: str | Path | None = None):
         self.model, self.config, self.source = model, config, source
         self.lp = ql.learning_params(model, config)
         want = (ql.n_states(self.lp), sim.N_ACTIONS)
@@ -84,7 +85,7 @@ class Policy:
         self._rng = np.zeros(1, dtype=np.uint64)  # unused: greedy ties go to the lowest action
 
     @classmethod
-    def load(cls, path: str | Path, model=None, config: dict | None = None) -> "Policy":
+    def load(cls, path: str | Path, model=None, config: Config | None = None) -> "Policy":
         """Read ``path`` (q_table.npz) for ``model`` (default: the bundled NAO) and ``config``
         (default: the config.toml beside the file, else the defaults). InputError (one line) when
         the file is not a Q table or its binning does not match the model and configuration."""

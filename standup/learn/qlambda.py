@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from standup.config.sections import Learning
+from standup.config.sections import Config, Learning
 from standup.io.exceptions import InputError
 from standup.model import kernel
 from standup.model.motor import MotorModel
@@ -51,7 +51,7 @@ class LearningResult:
     wall_s: float                   # wall time of learning + rollout (s), compilation excluded
     seed: int = 0
     greedy_trace: dict = field(default_factory=dict)  # v, a, tau, zmp, com of the rollout (arrays)
-    config: dict = field(default_factory=dict)
+    config: Config = field(default_factory=dict)
 
     @property
     def steps_per_s(self) -> float:
@@ -59,7 +59,7 @@ class LearningResult:
 
 
 # ------------------------------------------------------------------ layout
-def learning_params(model, config: dict) -> np.ndarray:
+def learning_params(model, config: Config) -> np.ndarray:
     """The learner's parameter vector (binning from the model's limits and the config)."""
     ln, rw = config["learning"], config["reward"]
     p = np.zeros(N_LEARN)
@@ -302,7 +302,7 @@ def _record(x, out, n):
 class Learner:
     """All arrays of one learning run (so it can advance in chunks and report progress)."""
 
-    def __init__(self, model, config: dict, seed: int):
+    def __init__(self, model, config: Config, seed: int):
         self.model, self.config, self.seed = model, config, int(seed)
         self.p = kernel.kernel_params(model)
         self.s = sim.sim_params(model, config)
@@ -327,7 +327,7 @@ class Learner:
         return out[:n], int(outcome), float(reward)
 
 
-def trace_capacity(config: dict) -> int:
+def trace_capacity(config: Config) -> int:
     """Most trace entries kept: steps until a trace decays below the cutoff, at least 64."""
     ln = config.learning
     decay = ln.discount * ln.trace_decay
@@ -338,7 +338,7 @@ def trace_capacity(config: dict) -> int:
     return int(min(4096, max(64, math.ceil(math.log(ln.trace_cutoff) / math.log(decay)) + 2)))
 
 
-def learn(model, config: dict, seed: int, episodes: int | None = None, progress=None) -> LearningResult:
+def learn(model, config: Config, seed: int, episodes: int | None = None, progress=None) -> LearningResult:
     """One learning run of Watkins Q(lambda) on the stand-up simulator.
 
     ``config`` is a full configuration (``standup.config.load.load_config``); ``episodes`` overrides
@@ -376,7 +376,7 @@ def learn(model, config: dict, seed: int, episodes: int | None = None, progress=
         steps_total=steps_total, wall_s=wall, seed=int(seed), greedy_trace=trace, config=config)
 
 
-def warm_up(model, config: dict) -> None:
+def warm_up(model, config: Config) -> None:
     """Compile (or load from numba's cache) every kernel with a tiny run."""
     learn(model, config, seed=0, episodes=1)
 

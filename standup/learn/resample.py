@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline, PchipInterpolator
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.minimum_jerk import minimum_jerk
 from standup.model.route import Route
@@ -112,7 +113,7 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     return Route(t, q)
 
 
-def route_4s(route: Route, model, config: dict) -> Route:
+def route_4s(route: Route, model, config: Config) -> Route:
     """The greedy route as the routine sent to the robot: ``[resample]`` duration, step, timing,
     smoothing and fade (4 s at 10 ms, played at the learned speed and held, by default), from the
     model's Crouch to its Stand, inside the check's position range."""

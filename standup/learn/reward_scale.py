@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.config.sections import Config, Reward
 from standup.model.sagittal import SagittalModel
 
 
@@ -35,29 +36,29 @@ def scaled_torque_weight(model, reference, torque_weight: float, samples: int) -
     return torque_weight * static_mean_torque(reference, samples) / static_mean_torque(model, samples)
 
 
-def static_torque_term(model, reward: dict, samples: int) -> float:
+def static_torque_term(model, reward: Reward, samples: int) -> float:
     """Eq. 5's average torque (N m) of a slow stand-up, in the configured ``torque_measure``."""
-    scale = 3.0 if reward.get("torque_measure", "mean") == "sum" else 1.0
+    scale = 3.0 if reward.torque_measure == "sum" else 1.0
     return scale * static_mean_torque(model, samples)
 
 
-def standing_reward_estimate(model, reward: dict, samples: int) -> float:
+def standing_reward_estimate(model, reward: Reward, samples: int) -> float:
     """Eq. 5's reward for standing after a slow stand-up: stand - torque_weight * static torque term."""
     return reward.stand - reward.torque_weight * static_torque_term(model, reward, samples)
 
 
-def reward_check(model, config: dict) -> str:
+def reward_check(model, config: Config) -> str:
     """One paragraph: would Eq. 5 with this configuration's [reward] reward this robot for standing?"""
     reward, n = config.reward, config.reduce.reward_check_samples
     nao = SagittalModel()
     torque, nao_torque = static_torque_term(model, reward, n), static_torque_term(nao, reward, n)
     standing = standing_reward_estimate(model, reward, n)
     weight = scaled_torque_weight(model, nao, reward.torque_weight, n)
-    what = "summed" if reward.get("torque_measure", "mean") == "sum" else "mean"
+    what = "summed" if reward.torque_measure == "sum" else "mean"
     text = (f"Reward check: a slow Crouch-to-Stand needs a {what} |torque| of {torque:.3g} N m (NAO: {nao_torque:.3g}), "
             f"so Eq. 5 would score standing {reward.stand:g} - {reward.torque_weight:g} x {torque:.3g} = {standing:.3g}")
-    below = [f"{what} ({reward[key]:g})" for what, key in (("a fall", "fail"), ("a time-out", "timeout"))
-             if standing < reward[key]]
+    below = [f"{what} ({getattr(reward, key):g})" for what, key in (("a fall", "fail"), ("a time-out", "timeout"))
+             if standing < getattr(reward, key)]
     if below:
         text += (f", below {' and '.join(below)}: a learner would rather not stand. Give [reward] torque_weight = "
                  f"{weight:.3g} (NAO's torque penalty scaled to this robot) in a --config file.")

@@ -44,7 +44,7 @@ def summary(result: LearningResult, model) -> dict:
         "steps": result.steps_total,
         "wall_s": result.wall_s,
         "steps_per_s": result.steps_per_s,
-        "configuration": result.config,
+        "configuration": result.config.as_dict(),
     }
 
 

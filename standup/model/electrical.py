@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 
 JOINTS = ("ankle", "knee", "hip")
@@ -38,7 +39,7 @@ class DCMotorModel:
     motors_per_joint: int
 
     @classmethod
-    def from_config(cls, config: dict) -> "DCMotorModel":
+    def from_config(cls, config: Config) -> "DCMotorModel":
         """Build from the ``[electrical]`` section."""
         e = config.electrical
         return cls(e.gear_ratio, e.torque_constant_nm_a, e.gear_efficiency, e.no_load_current_a,

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 
 
@@ -29,7 +30,7 @@ class TorqueSpeedEnvelope:
     no_load_speed_rad_s: float  # joint speed (rad/s) at zero torque: motor no-load speed / G
 
     @classmethod
-    def from_config(cls, config: dict, efficiency: float | None = None) -> "TorqueSpeedEnvelope":
+    def from_config(cls, config: Config, efficiency: float | None = None) -> "TorqueSpeedEnvelope":
         """From ``[electrical]``; ``efficiency`` overrides ``gear_efficiency`` (e.g. 1 for the loosest line)."""
         e = config.electrical
         eta = e.gear_efficiency if efficiency is None else efficiency

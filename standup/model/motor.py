@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 
 JOINTS = ("ankle", "knee", "hip")
@@ -61,10 +62,10 @@ class MotorModel:
         self.b_cont = np.array([motors[j].state_matrices()[1] for j in JOINTS])
 
     @classmethod
-    def from_config(cls, config: dict, dt_s: float) -> "MotorModel":
+    def from_config(cls, config: Config, dt_s: float) -> "MotorModel":
         """Build from the ``[motor.<joint>]`` sections of a configuration."""
-        section = config.motor
-        return cls({j: JointMotor(section[j]["omega_s"], section[j]["zeta"]) for j in JOINTS}, dt_s)
+        joints = {j: getattr(config.motor, j) for j in JOINTS}
+        return cls({j: JointMotor(m.omega_s, m.zeta) for j, m in joints.items()}, dt_s)
 
     def step(self, angle, velocity, command):
         """One step for all joints: returns (angle, velocity, acceleration) after ``dt_s`` with

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import CheckFailed, InputError
 from standup.model.route import Route
 from standup.nao import export as naoqi_export
@@ -69,7 +70,7 @@ class SendPlan:
         return int(round(self.duration_s / self.record_period_s))
 
 
-def plan_send(route: Route, model, config: dict, address: str, record: bool) -> SendPlan:
+def plan_send(route: Route, model, config: Config, address: str, record: bool) -> SendPlan:
     """The calls that send a route (already checked) to the robot at ``address``."""
     c = config.send
     posture = config.checks.start_posture

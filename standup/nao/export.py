@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.model.route import Route
 from standup.nao import joints as naoqi_joints
 
@@ -45,7 +46,7 @@ def start_angles(route: Route, model) -> dict[str, float]:
     return {j: float(np.atleast_1d(angles[j])[0]) for j in COMMANDED_JOINTS}
 
 
-def export_document(route: Route, model, config: dict, source: str = "") -> dict:
+def export_document(route: Route, model, config: Config, source: str = "") -> dict:
     """The JSON export: the call's arguments, the start posture, and where they came from."""
     c = config.send
     return {
@@ -117,7 +118,7 @@ if __name__ == "__main__":
 '''
 
 
-def to_python_script(document: dict, config: dict) -> str:
+def to_python_script(document: dict, config: Config) -> str:
     """A standalone Python 2.7/3 script (``from naoqi import ALProxy``) that plays the export."""
     start = document["start_posture"]
     return _SCRIPT.format(

@@ -20,6 +20,7 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import least_squares
 from scipy.signal import lfilter
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 
 JOINTS = ("ankle", "knee", "hip")
@@ -78,7 +79,7 @@ class JointFit:
 class _Problem:
     """The data of one joint prepared for simulation at log times."""
 
-    def __init__(self, t, command, measured, config: dict):
+    def __init__(self, t, command, measured, config: Config):
         c = config.identify
         steps = np.diff(t)
         median = float(np.median(steps))
@@ -102,7 +103,7 @@ class _Problem:
         return (self.predict(np.exp(p[0]), np.exp(p[1])) - self.y)[self.used]
 
 
-def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
+def fit_joint(joint: str, t, command, measured, config: Config) -> JointFit:
     """Identify (w, zeta) of one joint from commanded and measured angles (rad) at times ``t`` (s)."""
     c = config.identify
     t, command, measured = (np.asarray(a, float) for a in (t, command, measured))
@@ -130,13 +131,13 @@ def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
                     fit, float(rel[0]), float(rel[1]), n, prob.gaps, int(len(t) - n))
 
 
-def simulated_response(fit: JointFit, t, command, measured, config: dict) -> np.ndarray:
+def simulated_response(fit: JointFit, t, command, measured, config: Config) -> np.ndarray:
     """The identified model's simulated angles (rad) at ``t`` for the logged command (to plot a fit)."""
     prob = _Problem(np.asarray(t, float), np.asarray(command, float), np.asarray(measured, float), config)
     return prob.predict(fit.omega_s, fit.zeta)
 
 
-def identify_log(log, config: dict, progress=None) -> list[JointFit]:
+def identify_log(log, config: Config, progress=None) -> list[JointFit]:
     """Fit every planar joint's motor from a sensor log (``standup.nao.sensor_log.SensorLog``) that has
     commands: NAO's AnklePitch, KneePitch and HipPitch, command and position averaged over both legs."""
     command = log.command()

@@ -17,6 +17,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.linalg import expm
 
+from standup.config.sections import Config
 from standup.model.motor import JointMotor
 from standup.nao import joints as naoqi_joints
 
@@ -64,7 +65,7 @@ class SimulatedNao:
     one motor's current.
     """
 
-    def __init__(self, model, config: dict, dc_motor, clock=time.monotonic):
+    def __init__(self, model, config: Config, dc_motor, clock=time.monotonic):
         c = config.sim_robot
         self.model = model
         self.step_s = c.step_s

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from standup.config.sections import Config
 from standup.evaluate.energy import motion_from_route
 from standup.model.route import Route, read_route_csv
 from standup.optimal.solve import optimal_route
@@ -12,14 +13,14 @@ from standup.optimal.solve import optimal_route
 _SOLVED: dict[str, Route] = {}
 
 
-def _cache_key(model, config: dict, duration_s: float) -> str:
+def _cache_key(model, config: Config, duration_s: float) -> str:
     parts = {"urdf": str(model.urdf_path), "duration_s": duration_s, "optimal": config.optimal.as_dict(),
              "checks": config.checks.as_dict(), "electrical": config.electrical.as_dict(),  # the motors' torque-speed line
              "torso": config.sim.torso_pitch if config.sim is not None else None}
     return json.dumps(parts, sort_keys=True, default=str)
 
 
-def solve_optimal_route(model, config: dict, duration_s: float, progress: bool = False) -> Route:
+def solve_optimal_route(model, config: Config, duration_s: float, progress: bool = False) -> Route:
     """The optimal route of ``duration_s`` (solved once per model and configuration in this process)."""
     key = _cache_key(model, config, duration_s)
     if key not in _SOLVED:
@@ -32,7 +33,7 @@ def solve_optimal_route(model, config: dict, duration_s: float, progress: bool =
     return _SOLVED[key]
 
 
-def optimal_motion(spec: str | Path, model, config: dict, progress: bool = False, notes: list | None = None):
+def optimal_motion(spec: str | Path, model, config: Config, progress: bool = False, notes: list | None = None):
     """The optimum as a Motion for ``write_comparison``: ``spec`` "auto" solves it for the compared
     routines' duration (``[evaluation] routine_duration_s``), a path reads a route CSV written by
     ``standup optimal``; "none" gives None. With "auto", a solver that does not converge gives None

@@ -11,6 +11,7 @@ import pinocchio as pin
 from scipy import sparse
 from scipy.interpolate import BSpline
 
+from standup.config.sections import Config, Optimal
 from standup.io.exceptions import InputError
 from standup.model.envelope import TorqueSpeedEnvelope
 from standup.model.minimum_jerk import minimum_jerk_profile
@@ -231,7 +232,7 @@ class Bounds:
     usage_max: float = 1.0
 
 
-def problem_bounds(model, config: dict) -> Bounds:
+def problem_bounds(model, config: Config) -> Bounds:
     """The limits of ``standup check`` (``[checks]``: position range, velocity and effort fractions, ZMP
     margin, and the motors' torque-speed line of ``standup.model.envelope``), tightened by the ``[optimal]``
     headroom so that the optimum passes the check, which judges the cubic spline through the route's
@@ -427,7 +428,7 @@ def _gauss_newton_hessian(problem: StandUpProblem, curvature=None):
     return Hessian()
 
 
-def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str = "lost-energy",
+def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: str = "lost-energy",
           electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
@@ -548,7 +549,7 @@ class ElectricalObjective:
     eps_speed_rad_s: float
 
     @classmethod
-    def from_config(cls, config: dict) -> "ElectricalObjective":
+    def from_config(cls, config: Config) -> "ElectricalObjective":
         from standup.model.electrical import DCMotorModel
 
         motor = DCMotorModel.from_config(config)
@@ -573,7 +574,7 @@ class ElectricalObjective:
         return self.voltage_v * self.amps_per_nm * e2 / (np.asarray(tau) ** 2 + e2) ** 1.5
 
 
-def electrical_power_of(config: dict, tau, qd) -> np.ndarray:
+def electrical_power_of(config: Config, tau, qd) -> np.ndarray:
     """Electrical power (W) per sample of joint torques and speeds (N, 3), unsmoothed DC motor model."""
     from standup.model.electrical import DCMotorModel
 
@@ -581,7 +582,7 @@ def electrical_power_of(config: dict, tau, qd) -> np.ndarray:
     return config.electrical.voltage_v * motor.joint_current(tau, qd).sum(axis=1)
 
 
-def optimal_route(model, config: dict, duration_s: float | None = None, objective: str | None = None,
+def optimal_route(model, config: Config, duration_s: float | None = None, objective: str | None = None,
                   log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
     """Solve the optimal Crouch-to-Stand motion of ``duration_s`` (default ``[optimal] duration_s``) on
     ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``.
@@ -638,7 +639,7 @@ CONSTRAINTS = (
 )
 
 
-def route_usage(route: Route, model, config: dict, efficiency: float | None = None) -> np.ndarray:
+def route_usage(route: Route, model, config: Config, efficiency: float | None = None) -> np.ndarray:
     """(N, 3) torque-speed usage of a route as sent (its samples' exact derivatives, RNEA torques)."""
     from standup.evaluate.differentiate import spline_derivatives
 
@@ -647,7 +648,7 @@ def route_usage(route: Route, model, config: dict, efficiency: float | None = No
     return TorqueSpeedEnvelope.from_config(config, efficiency).usage(tau, qd)
 
 
-def summarize(result: OptimalResult, model, stock_tau, config: dict | None = None, **extra) -> dict:
+def summarize(result: OptimalResult, model, stock_tau, config: Config | None = None, **extra) -> dict:
     """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid;
     with ``config``, also the route's torque-speed usage (as sent, at the configured efficiency and at 1)."""
     joints = ("ankle", "knee", "hip")

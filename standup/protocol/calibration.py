@@ -63,7 +63,7 @@ def files_digest(files: dict[str, str]) -> str:
     return fingerprint(files)
 
 
-def make_payload(model, config: dict, with_outputs: bool) -> dict:
+def make_payload(model, config: Config, with_outputs: bool) -> dict:
     """What every worker needs for a learning run: the configuration and the model files."""
     files = model_files(model)
     return {"config": config, "model_files": files, "model_digest": files_digest(files),
@@ -206,7 +206,7 @@ def calibration_csv_text(records: list[dict]) -> str:
     return _csv_text(CALIBRATION_COLUMNS, rows)
 
 
-def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, out_dir: str | Path = ".",
+def run_calibration(model, config: Config, grid: Grid, runs: int | None = None, out_dir: str | Path = ".",
                     workers: int | None = None, backend: str = "local", address: str | None = None,
                     progress: bool = True, task: Callable = learning_task, payload: Any = None) -> CalibrationResult:
     """The calibration sweep: every set of ``grid`` learned ``runs`` times (default
@@ -317,7 +317,7 @@ def pick_winner(records: list[dict]) -> dict:
     return max(records, key=lambda r: (r["reward"], -r["run"]))
 
 
-def run_best(model, config: dict, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
+def run_best(model, config: Config, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
              workers: int | None = None, backend: str = "local", address: str | None = None,
              progress: bool = True, calibrated_with: str | None = None, task: Callable = learning_task,
              payload: Any = None) -> BestResult:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.io.files import atomic_write_json, atomic_write_text
 from standup.model.route import write_route_csv
 from standup.protocol.compare_learners import LEARNERS, get_learner
@@ -45,14 +46,14 @@ class CompareResult:
     runs: list[dict]
 
 
-def make_env_factory(model, config: dict):
+def make_env_factory(model, config: Config):
     """A function that builds the shared task: the stand-up environment on ``model`` and ``config``."""
     from standup.sim.env import NaoStandUpEnv
 
     return lambda: NaoStandUpEnv(config=config, model=model)
 
 
-def evaluate_route(route, model, config: dict, stock_metrics: dict, label: str):
+def evaluate_route(route, model, config: Config, stock_metrics: dict, label: str):
     """(4 s routine, its metrics, savings against the stock routine, check report) of a control-rate route."""
     from standup.evaluate.checks import check_route
     from standup.evaluate.energy import (
@@ -98,7 +99,7 @@ def summarize_runs(records: list[dict], confidence: float) -> dict:
     }
 
 
-def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: list[str]) -> dict | None:
+def optimum_row(model, config: Config, stock_metrics: dict, out_dir: Path, notes: list[str]) -> dict | None:
     """The energy optimum evaluated like a learned routine (None, with a note, if it cannot be solved)."""
     from standup.evaluate.checks import check_route
     from standup.evaluate.energy import (
@@ -128,7 +129,7 @@ def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: 
             "wall_s": wall, "objective": config.optimal.objective, "dir": "optimum"}
 
 
-def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: str | Path,
+def run_compare(model, config: Config, learners: list[str], seeds: int, out_dir: str | Path,
                 budget_steps: int | None = None, progress=None) -> CompareResult:
     """Train every learner on every seed 0..seeds-1 for the same budget, evaluate and check each route,
     and write table.{json,csv,md}, runs.{json,csv}, config.toml and runs/<learner>-seed<k>/ under ``out_dir``.

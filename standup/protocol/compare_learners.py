@@ -21,7 +21,7 @@ from typing import Callable
 
 import numpy as np
 
-from standup.config.sections import PPO
+from standup.config.sections import Config, PPO
 from standup.io.exceptions import InputError
 from standup.model.route import Route
 
@@ -57,7 +57,7 @@ class LearnerSpec:
 
 
 # --------------------------------------------------------------------------- Q(lambda)
-def learn_for_steps(model, config: dict, seed: int, budget_steps: int):
+def learn_for_steps(model, config: Config, seed: int, budget_steps: int):
     """Q(lambda) whole episodes until ``budget_steps`` control steps are spent.
 
     Returns (LearnerRun, episodes). The run is the one ``standup.learn.qlambda.learn(model, config,
@@ -100,7 +100,7 @@ def prepare_qlambda(make_env: Callable) -> None:
     warm_up(env.model, env.config)
 
 
-def describe_qlambda(config: dict) -> dict:
+def describe_qlambda(config: Config) -> dict:
     ln = config.learning
     return {k: getattr(ln, k) for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes", "discount", "initial_q")}
 
@@ -193,7 +193,7 @@ def train_ppo(make_env: Callable, budget_steps: int, seed: int) -> LearnerRun:
     return run
 
 
-def describe_ppo(config: dict) -> dict:
+def describe_ppo(config: Config) -> dict:
     return config.ppo.as_dict()
 
 

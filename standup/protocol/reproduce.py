@@ -44,7 +44,7 @@ class ReproduceResult:
     notes: list[str] = field(default_factory=list)
 
 
-def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False, workers: int | None = None,
+def run_reproduce(model, config: Config, out_dir: str | Path, quick: bool = False, workers: int | None = None,
                   backend: str = "local", progress: bool = True) -> ReproduceResult:
     """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
     stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
@@ -123,7 +123,7 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
 
 
-def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
+def select_winner(model, cfg: Config, learn_cfg: Config, best, notes: list[str]):
     """The run whose route becomes the routine: (record, LearningResult, 4 s routine, the paper's pick).
 
     The paper keeps the highest reward. With ``[reproduce] require_check`` we keep the highest-reward

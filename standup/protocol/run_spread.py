@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.evaluate.checks import check_route
 from standup.evaluate.energy import compare_metrics, evaluate_motion, motion_from_route
 from standup.learn.resample import route_4s
@@ -15,7 +16,7 @@ from standup.model.route import read_route_csv
 SPREAD_QUANTITIES = ("electrical_power_w", "lost_energy")
 
 
-def run_route(best_dir: Path, record: dict, model, params_cfg: dict):
+def run_route(best_dir: Path, record: dict, model, params_cfg: Config):
     """The greedy route of one best-of-N run: its ``route.csv`` in ``best/runs/<key>/`` when the run's
     outputs are there, else learned again from its seed (bit-for-bit the same run)."""
     path = Path(best_dir) / "runs" / str(record.get("key", "")) / "route.csv"
@@ -26,7 +27,7 @@ def run_route(best_dir: Path, record: dict, model, params_cfg: dict):
     return learn(model, params_cfg, record["seed"]).greedy_route
 
 
-def evaluate_run(route, record: dict, model, cfg: dict, stock_metrics: dict) -> dict:
+def evaluate_run(route, record: dict, model, cfg: Config, stock_metrics: dict) -> dict:
     """One run's row: outcome, whether its 4 s routine passes ``standup check`` (which includes the
     torque-speed envelope), and (when it stood) its savings against the stock routine (%)."""
     row = {"run": record["run"], "seed": record["seed"], "reward": record["reward"], "outcome": record["outcome"],
@@ -74,7 +75,7 @@ def spread_summary(rows: list[dict]) -> dict:
                           "(100 (stock - run) / stock), quartiles by linear interpolation"}
 
 
-def best_spread(best, model, cfg: dict, params_cfg: dict, stock_metrics: dict) -> tuple[list[dict], dict]:
+def best_spread(best, model, cfg: Config, params_cfg: Config, stock_metrics: dict) -> tuple[list[dict], dict]:
     """(rows in run order, summary) for a ``BestResult``."""
     rows = [evaluate_run(run_route(best.out_dir, r, model, params_cfg), r, model, cfg, stock_metrics)
             for r in sorted(best.records, key=lambda r: r["run"])]

@@ -7,6 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from standup.config.sections import Config, Env
 from standup.model.stick_figure import StickFigure, draw_stick
 
 
@@ -15,7 +16,7 @@ class FrameRenderer:
     pyplot, no window). ``cfg`` is the ``[env]`` section; ``window`` (x0, x1, z0, z1) in m is the
     part of the sagittal plane shown, fixed for the model so frames line up."""
 
-    def __init__(self, model, cfg: dict):
+    def __init__(self, model, cfg: Env):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
@@ -51,7 +52,7 @@ class MeshcatViewer:
     """The viz package's meshcat scene of one robot, moved to each posture shown; the server
     process is stopped by ``close``. viz is imported here, never when standup is imported."""
 
-    def __init__(self, model, config: dict, frame_s: float = 0.0):
+    def __init__(self, model, config: Config, frame_s: float = 0.0):
         import weakref
 
         import viz

@@ -114,7 +114,7 @@ def command_velocity_limits(model, sim: Sim) -> np.ndarray:
     return np.minimum(limit, sim.max_command_velocity_rad_s)
 
 
-def sim_params(model, config: dict) -> np.ndarray:
+def sim_params(model, config: Config) -> np.ndarray:
     """The simulator's parameter vector from a ``SagittalModel`` and a full configuration."""
     sim, reward = config["sim"], config["reward"]
     dt = sim["control_dt_s"]
@@ -330,7 +330,7 @@ class StandUpSim:
     """The simulator with its state, for Python callers (the Gymnasium env, tests): every step calls
     the compiled ``sim_step`` that the learning loop runs."""
 
-    def __init__(self, model, config: dict):
+    def __init__(self, model, config: Config):
         self.model = model
         self.config = config
         self.params = kernel.kernel_params(model)
