@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 import tomllib
 
-from standup.config.load import config_to_toml, default_config, load_config
+from standup.config.load import config_to_toml, default_config, load_config, overlay
 from standup.io.exceptions import InputError
 
 
@@ -156,3 +156,157 @@ def test_cli_refuses_an_out_of_range_config_with_exit_2_and_one_line(tmp_path, c
     assert main(["check", str(route), "--config", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "user.toml" in err and "checks.zmp_margin_m" in err
+
+
+# --------------------------------------------------------------------------- the typed configuration
+def raw_defaults() -> dict:
+    """defaults.toml as plain TOML, read without the loader."""
+    from importlib import resources
+
+    return tomllib.loads(resources.files("standup.config").joinpath("defaults.toml").read_text())
+
+
+def declared_leaves(cls, prefix=""):
+    import dataclasses
+
+    from standup.config.sections import Section
+
+    for f in dataclasses.fields(cls):
+        if isinstance(f.type, type) and issubclass(f.type, Section):
+            yield from declared_leaves(f.type, f"{prefix}{f.name}.")
+        else:
+            yield f"{prefix}{f.name}", f.type
+
+
+def test_the_sections_and_defaults_toml_hold_the_same_keys_in_the_same_order_and_types():
+    """The TOML stays the documented user file: every declared field is a key of defaults.toml (same
+    order, same type) and every key of defaults.toml is a declared field."""
+    from standup.config.sections import Config
+
+    toml_keys = list(dotted_leaves(raw_defaults()))
+    fields = list(declared_leaves(Config))
+    assert [k for k, _ in toml_keys] == [k for k, _ in fields]
+    for (key, value), (_, kind) in zip(toml_keys, fields):
+        if isinstance(value, list):
+            element = int if kind == tuple[int, ...] else float if kind == tuple[float, ...] else None
+            assert element is not None and value and all(type(v) is element for v in value), key
+        else:
+            assert type(value) is kind, f"{key}: defaults.toml has {type(value).__name__}, the field {kind}"
+
+
+def test_the_loaded_defaults_are_the_toml_values():
+    assert default_config().as_dict() == raw_defaults()
+
+
+def test_the_configuration_is_frozen_and_its_transitional_mapping_is_read_only():
+    import dataclasses
+
+    config = default_config()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.sim.control_dt_s = 0.1
+    with pytest.raises(TypeError):
+        config["sim"]["control_dt_s"] = 0.1
+    with pytest.raises(KeyError):
+        config["sim"]["no_such_key"]
+    for key, value in dotted_leaves(raw_defaults()):
+        section, name = key.rsplit(".", 1)
+        node = config
+        for part in section.split("."):
+            node = node[part]
+        assert node[name] == getattr(node, name) == (tuple(value) if isinstance(value, list) else value), key
+    assert config.get("sim") is config.sim and config.sim.get("nope", 3) == 3
+    assert hash(overlay(config, {"viz": {"side_gap_m": 0.2}})) != hash(config)  # every value immutable
+
+
+def test_derived_configurations_equal_the_same_overlay():
+    from standup.protocol.calibration import config_with_params
+    from standup.protocol.reproduce import quick_config
+
+    base = default_config()
+    params = {"learning_rate": 0.2, "trace_decay": 0.4, "epsilon_half_life_episodes": 9000.0}
+    assert config_with_params(base, params) == overlay(base, {"learning": params})
+    q = raw_defaults()["reproduce"]["quick"]
+    grid = {k: q[k] for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes")}
+    expected = overlay(base, {"learning": {"episodes": q["episodes"]},
+                              "calibration": {"runs": q["runs"], "best_runs": q["best_runs"], "grid": grid}})
+    assert quick_config(base) == expected
+
+
+def test_the_calibration_fingerprint_hashes_the_toml_values_as_before():
+    """Output directories made before the typed configuration still resume: the fingerprint is the
+    SHA-256 of the canonical JSON of the TOML values (calibrated parameters and run counts left out)."""
+    import hashlib
+    import json
+
+    from standup.protocol.calibration import config_fingerprint
+
+    raw = raw_defaults()
+    for name in ("learning_rate", "trace_decay", "epsilon_half_life_episodes"):
+        del raw["learning"][name]
+    raw["calibration"] = {"seed": raw["calibration"]["seed"]}
+    text = json.dumps(raw, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    assert config_fingerprint(default_config()) == hashlib.sha256(text.encode()).hexdigest()
+
+
+def test_the_learning_view_leaves_the_evaluation_sections_out_of_its_toml():
+    from standup.protocol.reproduce import EVALUATION_SECTIONS
+
+    view = default_config().without(*EVALUATION_SECTIONS)
+    assert set(tomllib.loads(config_to_toml(view))) == set(raw_defaults()) - set(EVALUATION_SECTIONS)
+
+
+def test_the_configuration_reference_lists_every_key_with_its_declaration():
+    from standup.config.load import config_reference
+
+    rows = config_reference()
+    assert [f"{r.section}.{r.key}" for r in rows] == [k for k, _ in dotted_leaves(raw_defaults())]
+    by_key = {f"{r.section}.{r.key}": r for r in rows}
+    zmp = by_key["checks.zmp_margin_m"]
+    assert (zmp.default, zmp.unit, zmp.range, zmp.choices) == (0.01, "m", "[0, 0.05]", ())
+    assert by_key["sim.torso_pitch"].choices == ("blend", "upright")
+    assert by_key["reproduce.quick.learning_rate"].range == "(0, 1] x1..20"
+    assert by_key["motor.knee.zeta"].unit == "1"
+    assert all(r.doc for r in rows)
+    numbers = [r for r in rows if not isinstance(r.default, (bool, str))]
+    assert all(r.range for r in numbers) and all(r.unit for r in numbers)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[ppo]\nhidden_layers = [64, 0.5]\n", ["ppo.hidden_layers[1]", "an integer"]),
+    ("[ppo]\nhidden_layers = [64, 0]\n", ["ppo.hidden_layers[1]", "[1, 4096]"]),
+    ("[reproduce.quick]\ntrace_decay = [0.5, true]\n", ["reproduce.quick.trace_decay[1]", "a number"]),
+    ("[sim]\ncontrol_dt_s = 0.05\nepisode_timeout_s = 0.01\n", ["sim.control_dt_s", "sim.episode_timeout_s"]),
+    ("[sim]\ntorso_pitch = \"sideways\"\n", ["sim.torso_pitch", "blend, upright"]),
+])
+def test_wrong_list_elements_choices_and_orders_are_refused_at_load(tmp_path, text, words):
+    with pytest.raises(InputError) as err:
+        load_config(write(tmp_path, text))
+    message = str(err.value)
+    assert "user.toml" in message and "\n" not in message
+    for w in words:
+        assert w in message, message
+
+
+def test_every_range_lives_in_one_place():
+    """Ranges and choices are declared in standup/config/sections.py only: no other module writes a
+    declared range (``setting(... range=...)``) or refuses a configuration key's value by its own range."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    from standup.config.load import config_reference
+
+    keys = {f"{r.section}.{r.key}" for r in config_reference()}
+    own_range = re.compile(r"""['"]'?([a-z_.]+\.[a-z_0-9]+)'? must (?:be|lie) (?:in|one of)""")
+    offenders = []
+    for path in [*(root / "standup").rglob("*.py"), *(root / "viz").rglob("*.py")]:
+        text = path.read_text()
+        rel = path.relative_to(root).as_posix()
+        if rel.startswith("standup/config/"):
+            continue
+        offenders += [f"{rel}: {m.group(0)}" for m in own_range.finditer(text) if m.group(1) in keys]
+        if "range=" in text and "setting(" in text:
+            offenders.append(f"{rel}: declares a setting")
+    assert not offenders, offenders
+    declaring = [p.name for p in (root / "standup" / "config").glob("*.py") if re.search(r"= setting\(", p.read_text())]
+    assert declaring == ["sections.py"]

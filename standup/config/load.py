@@ -146,7 +146,7 @@ def overlay(base: Config, user: dict, source: str | Path | None = None) -> Confi
     """``base`` with the values of ``user`` (nested dicts as in a TOML file), every key checked against
     the declared sections, types and ranges, and the ORDERED pairs against the result."""
     merged = _merge(base.as_dict(), _checked(Config, user, source, ""))
-    config = _build(Config, merged, source, "")
+    config = _build(Config, _checked(Config, merged, source, ""), source, "")  # every value in its stored form
     check_ordered(config, source)
     return config
 
@@ -226,7 +226,7 @@ def check_value(dotted: str, value: Any, f: dataclasses.Field, source) -> Any:
         return value
     element = _element_type(f.type)
     if get_origin(f.type) is tuple and element in (int, float):
-        if not isinstance(value, list):
+        if not isinstance(value, (list, tuple)):
             raise InputError(source, f"'{dotted}' must be a list, not {_shown(value)}")
         rng = s.range
         if not rng.min_len <= len(value) <= rng.max_len:
