@@ -22,7 +22,7 @@ def _route_entry(model, config, route, solver=None) -> dict:
     """What the README says about one route: `standup evaluate`'s totals, the check, the motor usage."""
     from standup.evaluate.checks import check_route
     from standup.evaluate.energy import evaluate_motion, motion_from_route
-    from standup.optimal.solve import route_usage
+    from standup.optimal.summary import route_usage
 
     m = evaluate_motion(model, motion_from_route(route, config), config).metrics
     report = check_route(route, model, config)
@@ -46,17 +46,14 @@ def _solve(model, config, objective, envelope=True):
     """(OptimalResult, solver-grid summary) of one optimum; ``envelope=False`` drops the motor line
     (the optimum as it was before the envelope, for comparison only)."""
     from standup.model.route import Route
-    from standup.optimal.solve import (
-        ElectricalObjective,
-        StandUpProblem,
-        electrical_power_of,
-        problem_bounds,
-        solve,
-    )
+    from standup.optimal.constraints import problem_bounds
+    from standup.optimal.objectives import ElectricalObjective, electrical_power_of
+    from standup.optimal.problem import StandUpProblem
+    from standup.optimal.solve import solve
 
-    o = config["optimal"]
-    problem = StandUpProblem(model, o["duration_s"], int(round(o["duration_s"] / o["knot_spacing_s"])),
-                             o["sample_dt_s"], o["route_dt_s"])
+    o = config.optimal
+    problem = StandUpProblem(model, o.duration_s, int(round(o.duration_s / o.knot_spacing_s)),
+                             o.sample_dt_s, o.route_dt_s)
     bounds = problem_bounds(model, config)
     if not envelope:
         bounds = dataclasses.replace(bounds, usage_max=math.inf)
@@ -80,10 +77,10 @@ def make(out: Path = HERE) -> dict:
     from standup.model.sagittal import SagittalModel
 
     model, config = SagittalModel(), load_config()
-    results = {"config": {"gear_efficiency": config["electrical"]["gear_efficiency"],
-                          "headroom": config["optimal"]["headroom"],
-                          "zmp_headroom_m": config["optimal"]["zmp_headroom_m"],
-                          "knot_spacing_s": config["optimal"]["knot_spacing_s"]}, "routes": {}}
+    results = {"config": {"gear_efficiency": config.electrical.gear_efficiency,
+                          "headroom": config.optimal.headroom,
+                          "zmp_headroom_m": config.optimal.zmp_headroom_m,
+                          "knot_spacing_s": config.optimal.knot_spacing_s}, "routes": {}}
     for name, route in stock_reconstructions(model, config).items():
         results["routes"][f"stock_{name}"] = _route_entry(model, config, route)
     for name, objective, envelope in (("optimal_lost_energy", "lost-energy", True),
