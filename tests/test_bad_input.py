@@ -52,10 +52,10 @@ def test_route_files_beyond_the_reading_limits_are_one_line_exit_2(tmp_path, sto
 
 def test_the_limits_are_far_above_a_real_routine():
     """The declared limits leave every real input through: a 4 s routine at 1 ms, a 10 min log."""
-    limits = default_config()["limits"]
-    assert limits["max_route_rows"] >= 4 / 0.001 and limits["max_route_duration_s"] >= 10 * 4.0
-    assert limits["max_log_rows"] * 0.01 >= 600 and limits["max_log_duration_s"] >= 600
-    assert limits["max_route_duration_s"] > default_config()["checks"]["max_duration_s"]
+    limits = default_config().limits
+    assert limits.max_route_rows >= 4 / 0.001 and limits.max_route_duration_s >= 10 * 4.0
+    assert limits.max_log_rows * 0.01 >= 600 and limits.max_log_duration_s >= 600
+    assert limits.max_route_duration_s > default_config().checks.max_duration_s
 
 
 @pytest.fixture

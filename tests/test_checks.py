@@ -30,15 +30,15 @@ def test_nao_postures_sit_at_their_limits_and_the_tolerance_admits_exactly_them(
     stand, crouch = model.posture("stand"), model.posture("crouch")
     # The facts the tolerance exists for, from the URDF and the postures file:
     assert stand[1] < model.limits.lower[1] and model.limits.lower[1] - stand[1] < 1e-7
-    assert 0 < model.limits.upper[1] - crouch[1] < config["checks"]["joint_limit_margin_rad"]
+    assert 0 < model.limits.upper[1] - crouch[1] < config.checks.joint_limit_margin_rad
     assert lo[1] <= stand[1] and hi[1] >= crouch[1]
-    c = config["checks"]
+    c = config.checks
     # Crouch's knee may be exceeded by the posture tolerance; Stand's knee is capped by the URDF limit.
-    assert hi[1] == pytest.approx(crouch[1] + c["posture_tolerance_rad"])
-    assert lo[1] == pytest.approx(model.limits.lower[1] - c["limit_tolerance_rad"])
+    assert hi[1] == pytest.approx(crouch[1] + c.posture_tolerance_rad)
+    assert lo[1] == pytest.approx(model.limits.lower[1] - c.limit_tolerance_rad)
     assert hi[1] < model.limits.upper[1]
     # Elsewhere the margin applies: the hip's range is the URDF's less the margin.
-    m = config["checks"]["joint_limit_margin_rad"]
+    m = config.checks.joint_limit_margin_rad
     assert lo[2] == pytest.approx(model.limits.lower[2] + m) and hi[2] == pytest.approx(model.limits.upper[2] - m)
 
 
@@ -82,7 +82,7 @@ def test_start_away_from_crouch_is_a_jump(model, config):
     route.q[0] += np.array([0.0, -0.2, 0.0])
     report = check_route(route, model, config)
     assert not report["start"].passed and report["start"].joint == "knee"
-    assert report["start"].slack == pytest.approx(config["checks"]["start_tolerance_rad"] - 0.2)
+    assert report["start"].slack == pytest.approx(config.checks.start_tolerance_rad - 0.2)
 
 
 def test_cli_exit_codes_pass_fail_bad_input(model, tmp_path, capsys):
@@ -156,8 +156,8 @@ def test_vibrating_route_passed_the_smoothed_check_it_replaces(model, config):
     from standup.evaluate.differentiate import smooth_derivatives
 
     route = vibrating(model, 20)  # on the 10 ms grid: what the former check smoothed directly
-    ev = config["evaluation"]
-    q, v, a = smooth_derivatives(route.q, 0.01, ev["smoothing_window_s"], ev["smoothing_order"])
+    ev = config.evaluation
+    q, v, a = smooth_derivatives(route.q, 0.01, ev.smoothing_window_s, ev.smoothing_order)
     tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
     assert np.all(np.abs(tau) <= model.limits.effort)
 
@@ -185,7 +185,7 @@ def test_routes_that_stop_half_way_or_never_move_fail_the_end_check(model, confi
         report = check_route(route, model, config)
         assert not report["end"].passed and report.passed is False
         gap = np.abs(route.q[-1] - stand)
-        assert report["end"].slack == pytest.approx(config["checks"]["end_tolerance_rad"] - gap.max())
+        assert report["end"].slack == pytest.approx(config.checks.end_tolerance_rad - gap.max())
     path = tmp_path / "half.csv"
     write_route_csv(path, half)
     assert main(["check", str(path)]) == 1
@@ -193,11 +193,11 @@ def test_routes_that_stop_half_way_or_never_move_fail_the_end_check(model, confi
 
 
 def test_duration_outside_the_configured_range_fails(model, config, tmp_path, capsys):
-    c = config["checks"]
-    long = moved(model, model.posture("stand"), duration_s=c["max_duration_s"] + 10.0, dt_s=0.05)
+    c = config.checks
+    long = moved(model, model.posture("stand"), duration_s=c.max_duration_s + 10.0, dt_s=0.05)
     report = check_route(long, model, config)
     assert not report["duration"].passed
-    assert report["duration"].slack == pytest.approx(c["max_duration_s"] - long.t[-1])
+    assert report["duration"].slack == pytest.approx(c.max_duration_s - long.t[-1])
     assert check_route(moved(model, model.posture("stand"), duration_s=5.0), model, config)["duration"].passed
     # A tiny file asking for 500 s: judged at its samples only (no 50 000-cycle grid), and failed.
     path = tmp_path / "long.csv"
@@ -239,13 +239,13 @@ def test_reproduced_nao_routine_and_stock_routine_under_exact_derivatives(model,
     route = read_route_csv(Path(__file__).parents[1] / "docs" / "reproduce_nao" / "route_4s.csv")
     report = check_route(route, model, config)
     assert report.passed, [r.detail for r in report.failed]
-    assert report["zmp"].worst >= config["checks"]["zmp_margin_m"]
+    assert report["zmp"].worst >= config.checks.zmp_margin_m
     dt = 0.01
     acc = (route.q[2:] - 2 * route.q[1:-1] + route.q[:-2]) / dt**2
     vel = (route.q[2:] - route.q[:-2]) / (2 * dt)
     i = min(max(report["zmp"].sample, 1), len(route.t) - 2)
     w = model.ground_wrench(route.q[i], vel[i - 1], acc[i - 1])
-    assert model.zmp_margin(-w[4] / w[2]) > config["checks"]["zmp_margin_m"]
+    assert model.zmp_margin(-w[4] / w[2]) > config.checks.zmp_margin_m
 
 
 def test_readme_states_the_declared_limits_and_the_check_list_as_generated():
@@ -260,7 +260,7 @@ def test_readme_states_the_declared_limits_and_the_check_list_as_generated():
     )
 
     assert set(CHECK_DESCRIPTIONS) == set(CHECK_NAMES)
-    limits = {f"limits.{k}" for k in default_config()["limits"]}
+    limits = {f"limits.{k}" for k in default_config().limits.as_dict()}
     assert {k for k in LIMIT_MEANINGS if k.startswith("limits.")} == limits
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     for block, text in (("limits", limits_markdown()), ("checks", checks_markdown())):

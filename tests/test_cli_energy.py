@@ -74,7 +74,7 @@ def test_evaluate_against_a_log_baseline_uses_its_measured_current(tmp_path, mod
     # the route is differentiated exactly, the measured log smoothly
     assert m["routine"]["differentiation"]["method"] == "spline" and m["routine"]["differentiation"]["window_s"] is None
     assert m["baseline"]["differentiation"]["method"] == "savitzky-golay"
-    assert m["baseline"]["differentiation"]["window_s"] == pytest.approx(load_config()["evaluation"]["smoothing_window_s"])
+    assert m["baseline"]["differentiation"]["window_s"] == pytest.approx(load_config().evaluation.smoothing_window_s)
     # the same motion, 1/1.2 of the current: saving 1 - 1/1.2 = 16.7 %
     assert m["saving_pct"]["total"]["mean_current_a"] == pytest.approx(100 * (1 - 1 / 1.2), abs=1e-6)
     assert m["saving_pct"]["total"]["lost_energy"] == pytest.approx(0.0, abs=1e-9)
@@ -88,7 +88,7 @@ def test_analyze_log_recovers_the_scaled_torque_constant(tmp_path, log_csv):
     m = json.loads((out / "metrics.json").read_text())
     assert m["current_source"] == "measured"
     assert m["total"]["mean_current_a"] == pytest.approx(1.2 * ev.metrics["total"]["mean_current_a"], rel=1e-9)
-    kt = load_config()["electrical"]["torque_constant_nm_a"]
+    kt = load_config().electrical.torque_constant_nm_a
     # currents 1.2 x the model's (the no-load part too): the fitted Kt is the configured one / 1.2
     assert m["torque_constant_fit"]["torque_constant_nm_a"]["pooled"] == pytest.approx(kt / 1.2, rel=1e-6)
 

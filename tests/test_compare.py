@@ -75,7 +75,7 @@ def test_qlambda_under_a_step_budget_is_one_ordinary_learning_run(model, config)
     budget = 20000
     run, episodes = learn_for_steps(model, config, seed=3, budget_steps=budget)
     ref = learn(model, config, seed=3, episodes=episodes)
-    max_steps = round(config["sim"]["episode_timeout_s"] / config["sim"]["control_dt_s"])
+    max_steps = round(config.sim.episode_timeout_s / config.sim.control_dt_s)
     assert run.steps == ref.steps_total
     assert budget <= run.steps < budget + max_steps  # whole episodes; the last overruns by < one episode
     assert ref.steps_total - ref.episode_steps[-1] < budget  # ... and was needed
@@ -154,7 +154,7 @@ def assert_table_consistent(out: Path, model, config, learners: list[str], seeds
         if not reevaluate:
             continue
         np.testing.assert_allclose(route_4s(learned, model, config).q, routine.q, rtol=0, atol=1e-12)
-        assert routine.duration_s == pytest.approx(config["resample"]["duration_s"])
+        assert routine.duration_s == pytest.approx(config.resample.duration_s)
         e, le = _independent_savings(d / "route_4s.csv", model, config, stock)
         assert float(r["electrical_saving_pct"]) == pytest.approx(e, rel=1e-9)
         assert float(r["lost_energy_saving_pct"]) == pytest.approx(le, rel=1e-9)
@@ -222,7 +222,7 @@ def test_committed_comparison_agrees_with_its_routes(model):
     config = load_config(RESULT_DIR / "config.toml")
     table = json.loads((RESULT_DIR / "table.json").read_text())
     assert_table_consistent(RESULT_DIR, model, config, list(table["learners"]), len(table["seeds"]), reevaluate=False)
-    assert table["budget_steps"] == config["compare"]["budget_steps"] and len(table["seeds"]) == 3
+    assert table["budget_steps"] == config.compare.budget_steps and len(table["seeds"]) == 3
     assert list(table["learners"]) == ["qlambda", "ppo"]
 
 

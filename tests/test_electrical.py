@@ -66,19 +66,19 @@ def test_motor_constants_are_consistent_with_the_torque_speed_line_at_the_supply
     from standup.model.envelope import TorqueSpeedEnvelope
 
     config = load_config()
-    e = config["electrical"]
+    e = config.electrical
     motor = DCMotorModel.from_config(config)
     env = TorqueSpeedEnvelope.from_config(config)
-    w0_motor = e["motor_no_load_speed_rpm"] * 2 * math.pi / 60
-    assert motor.torque_constant_nm_a * w0_motor == pytest.approx(e["voltage_v"], rel=1e-4)
-    stall_current = e["motor_stall_torque_nm"] / motor.torque_constant_nm_a
-    assert motor.winding_resistance_ohm * stall_current == pytest.approx(e["voltage_v"], rel=1e-4)
+    w0_motor = e.motor_no_load_speed_rpm * 2 * math.pi / 60
+    assert motor.torque_constant_nm_a * w0_motor == pytest.approx(e.voltage_v, rel=1e-4)
+    stall_current = e.motor_stall_torque_nm / motor.torque_constant_nm_a
+    assert motor.winding_resistance_ohm * stall_current == pytest.approx(e.voltage_v, rel=1e-4)
     # at the envelope's stall corner (joint at rest, full torque) each motor draws its stall current
     # and needs the whole supply across its winding
     at_stall = motor.motor_current(np.array([[env.stall_torque_nm, 0, 0]]), np.zeros((1, 3)))[0, 0]
     assert at_stall == pytest.approx(stall_current, rel=1e-9)
     assert motor.terminal_voltage(np.array([[env.stall_torque_nm, 0, 0]]), np.zeros((1, 3)))[0, 0] == \
-        pytest.approx(e["voltage_v"], rel=1e-4)
+        pytest.approx(e.voltage_v, rel=1e-4)
     # at the no-load corner the back-EMF alone is the supply
     v = motor.terminal_voltage(np.zeros((1, 3)), np.array([[env.no_load_speed_rad_s, 0, 0]]))[0, 0]
-    assert v - motor.winding_resistance_ohm * motor.no_load_current_a == pytest.approx(e["voltage_v"], rel=1e-4)
+    assert v - motor.winding_resistance_ohm * motor.no_load_current_a == pytest.approx(e.voltage_v, rel=1e-4)

@@ -58,11 +58,11 @@ def test_a_still_robot_spends_no_mechanical_power_and_loses_its_gravity_torque_s
     # at rest the ZMP is the CoM's ground projection
     assert m["zmp"]["min_margin_m"] == pytest.approx(min(com[0] - model.heel_x, model.toe_x - com[0]), abs=1e-9)
     # a still motor draws its holding current only: |tau| / (gear * eff * Kt), no no-load current
-    e = config["electrical"]
-    expect_i = np.abs(g) / (e["gear_ratio"] * e["gear_efficiency"] * e["torque_constant_nm_a"])
+    e = config.electrical
+    expect_i = np.abs(g) / (e.gear_ratio * e.gear_efficiency * e.torque_constant_nm_a)
     for k, j in enumerate(JOINTS):
         assert m["joints"][j]["mean_current_a"] == pytest.approx(expect_i[k], rel=1e-9)
-        assert m["joints"][j]["electrical_power_w"] == pytest.approx(e["voltage_v"] * expect_i[k], rel=1e-9)
+        assert m["joints"][j]["electrical_power_w"] == pytest.approx(e.voltage_v * expect_i[k], rel=1e-9)
 
 
 def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, config):
@@ -174,28 +174,28 @@ def test_a_log_names_its_smoothing_window(model, config):
     route = stock_routine(model, 1.0, 0.01)
     ev = evaluate_motion(model, motion_from_log(model, SensorLog.from_planar(model, route.t, route.q), config), config)
     d = ev.metrics["differentiation"]
-    assert d["method"] == "savitzky-golay" and d["order"] == config["evaluation"]["smoothing_order"]
+    assert d["method"] == "savitzky-golay" and d["order"] == config.evaluation.smoothing_order
     assert d["window_samples"] % 2 == 1
     assert d["window_s"] == pytest.approx(d["window_samples"] * 0.01)
-    assert abs(d["window_s"] - config["evaluation"]["smoothing_window_s"]) <= 0.01
+    assert abs(d["window_s"] - config.evaluation.smoothing_window_s) <= 0.01
 
 
 def test_per_motor_power_is_one_motors_current_at_the_supply(model, config):
     # independent: one motor's current from the motor equation written out, time-averaged by hand
     route = stock_routine(model, 4.0, 0.01)
     ev = evaluate_motion(model, motion_from_route(route, config), config)
-    e = config["electrical"]
+    e = config.electrical
     tau, v = ev.tau, ev.motion.v
-    i_motor = (np.abs(tau) / e["motors_per_joint"] / (e["gear_ratio"] * e["gear_efficiency"] * e["torque_constant_nm_a"])
-               + e["no_load_current_a"] * np.minimum(1, np.abs(v) / e["still_speed_rad_s"]))
+    i_motor = (np.abs(tau) / e.motors_per_joint / (e.gear_ratio * e.gear_efficiency * e.torque_constant_nm_a)
+               + e.no_load_current_a * np.minimum(1, np.abs(v) / e.still_speed_rad_s))
     mean = np.trapezoid(i_motor, ev.motion.t, axis=0) / 4.0
     for k, j in enumerate(JOINTS):
         block = ev.metrics["joints"][j]
         assert block["mean_current_per_motor_a"] == pytest.approx(mean[k], rel=1e-9)
-        assert block["electrical_power_per_motor_w"] == pytest.approx(e["voltage_v"] * mean[k], rel=1e-9)
+        assert block["electrical_power_per_motor_w"] == pytest.approx(e.voltage_v * mean[k], rel=1e-9)
         # the merged joint is both motors
-        assert block["electrical_power_w"] == pytest.approx(e["motors_per_joint"] * block["electrical_power_per_motor_w"])
-    assert ev.metrics["total"]["electrical_power_per_motor_w"] == pytest.approx(e["voltage_v"] * mean.sum(), rel=1e-9)
+        assert block["electrical_power_w"] == pytest.approx(e.motors_per_joint * block["electrical_power_per_motor_w"])
+    assert ev.metrics["total"]["electrical_power_per_motor_w"] == pytest.approx(e.voltage_v * mean.sum(), rel=1e-9)
 
 
 def test_report_puts_the_paper_table1_beside_ours_per_motor(model, config):

@@ -113,8 +113,8 @@ def test_import_standup_registers_the_id_in_either_import_order_and_stays_light(
 def test_spec_has_the_simulators_time_out_and_the_control_rate():
     env = gym.make(ENV_ID)
     cfg = load_config()
-    assert env.spec.max_episode_steps == round(cfg["sim"]["episode_timeout_s"] / cfg["sim"]["control_dt_s"])
-    assert env.metadata["render_fps"] == pytest.approx(1.0 / cfg["sim"]["control_dt_s"])
+    assert env.spec.max_episode_steps == round(cfg.sim.episode_timeout_s / cfg.sim.control_dt_s)
+    assert env.metadata["render_fps"] == pytest.approx(1.0 / cfg.sim.control_dt_s)
     assert set(env.metadata["render_modes"]) == {"human", "rgb_array"}
     # the TimeLimit wrapper and the simulator's own time-out end the episode on the same step
     env.reset(seed=0)
@@ -128,7 +128,7 @@ def test_spec_has_the_simulators_time_out_and_the_control_rate():
 def test_make_takes_a_robot_and_configuration_sections_as_keywords(tmp_path):
     env = gym.make(ENV_ID, robot="nao", sim={"episode_timeout_s": 2.0}, reward={"fail": -3.0})
     sim = env.unwrapped.sim
-    assert sim.max_steps == round(2.0 / load_config()["sim"]["control_dt_s"])
+    assert sim.max_steps == round(2.0 / load_config().sim.control_dt_s)
     assert env.unwrapped.model.urdf_path == bundled_urdf()
     env.reset(seed=0)
     while True:
@@ -194,16 +194,16 @@ def test_reward_terms_sum_to_the_reward_over_whole_episodes_of_every_outcome():
     assert seen == {k: k for k in drivers}
     # the stood episode is the learner's own greedy rollout: its Eq. 5 reward, stand - w * the
     # episode's mean of the joints' summed |tau| ([reward] torque_measure = "sum")
-    cfg = load_config()["reward"]
+    cfg = load_config().reward
     env.reset(seed=0)
     while True:
         _, reward, terminated, truncated, info = env.step(policy.act(env))
         if terminated or truncated:
             break
     assert reward == pytest.approx(result.greedy_reward, abs=1e-12)
-    assert info["reward_terms"]["stand"] == cfg["stand"]
-    assert cfg["torque_measure"] == "sum"
-    assert info["reward_terms"]["torque"] == pytest.approx(-cfg["torque_weight"] * np.sum(np.abs(
+    assert info["reward_terms"]["stand"] == cfg.stand
+    assert cfg.torque_measure == "sum"
+    assert info["reward_terms"]["torque"] == pytest.approx(-cfg.torque_weight * np.sum(np.abs(
         np.asarray(result.greedy_trace["tau"][1:])), axis=1).mean(), rel=1e-9)
 
 
@@ -217,7 +217,7 @@ def _pixel(window, shape, x, z):
 
 @pytest.mark.parametrize("posture", ["crouch", "stand"])
 def test_rgb_array_frame_draws_the_links_sole_and_com_where_the_model_puts_them(posture):
-    cfg = load_config()["env"]
+    cfg = load_config().env
     env = NaoStandUpEnv(render_mode="rgb_array")
     model = env.model
     q = model.posture(posture)
@@ -225,9 +225,9 @@ def test_rgb_array_frame_draws_the_links_sole_and_com_where_the_model_puts_them(
     env.sim.x[:3] = q  # show the posture itself (the frame draws the simulator's q)
     env._last = env.sim._result(0)
     frame = env.render()
-    assert frame.shape == (cfg["render_height_px"], cfg["render_width_px"], 3) and frame.dtype == np.uint8
+    assert frame.shape == (cfg.render_height_px, cfg.render_width_px, 3) and frame.dtype == np.uint8
     colour = lambda rgb: np.round(255 * np.asarray(rgb)).astype(int)  # noqa: E731
-    robot, com_rgb, bg = colour(cfg["render_robot_rgb"]), colour(cfg["render_com_rgb"]), colour(cfg["render_background_rgb"])
+    robot, com_rgb, bg = colour(cfg.render_robot_rgb), colour(cfg.render_com_rgb), colour(cfg.render_background_rgb)
     close = lambda px, c: np.abs(px.astype(int) - c).max() <= 40  # noqa: E731
     window = env._frame.window
     # joint axes from Pinocchio (not from the drawing): the middle of shank and thigh are robot-coloured
@@ -238,7 +238,7 @@ def test_rgb_array_frame_draws_the_links_sole_and_com_where_the_model_puts_them(
     r, c = _pixel(window, frame.shape, *model.com(q))
     assert close(frame[r, c], com_rgb)
     r, c = _pixel(window, frame.shape, 0.5 * (model.heel_x + model.toe_x), 0.0)
-    assert close(frame[r, c], colour(cfg["render_sole_rgb"]))
+    assert close(frame[r, c], colour(cfg.render_sole_rgb))
     # far from the robot (behind the heel by a shank length, at hip height) is background
     r, c = _pixel(window, frame.shape, model.heel_x - 0.1, joints[2][1])
     assert close(frame[r, c], bg)

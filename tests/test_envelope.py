@@ -26,5 +26,5 @@ def test_envelope_no_load_speed_is_the_urdf_velocity_limit_and_efficiency_scales
     model = SagittalModel()
     env = TorqueSpeedEnvelope.from_config(config)
     np.testing.assert_allclose(model.limits.velocity, env.no_load_speed_rad_s, rtol=1e-5)
-    eta = config["electrical"]["gear_efficiency"]
+    eta = config.electrical.gear_efficiency
     assert math.isclose(env.stall_torque_nm, eta * TorqueSpeedEnvelope.from_config(config, 1.0).stall_torque_nm)

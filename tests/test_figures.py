@@ -100,7 +100,7 @@ def test_zmp_figure_shows_the_sole_edges_the_checks_margin_and_the_distance_to_t
     _, drawn, _, _, ts = evaluated
     top, bottom = drawn["zmp_margin.png"]
     levels = lambda ax: sorted(round(float(ln["y"][0]), 9) for ln in ax["lines"] if ln["label"].startswith("_") or "margin" in ln["label"])  # noqa: E731,E501
-    m = config["checks"]["zmp_margin_m"]
+    m = config.checks.zmp_margin_m
     expected_top = sorted(round(v * 1000, 9) for v in (model.heel_x, model.toe_x, model.heel_x + m, model.toe_x - m))
     assert levels(top) == expected_top
     assert levels(bottom) == sorted([0.0, round(m * 1000, 9)])
@@ -135,7 +135,7 @@ def test_fig5_draws_each_routine_from_crouch_to_stand_with_the_head_where_the_ur
     q_learned = np.column_stack([ts["q_ankle"], ts["q_knee"], ts["q_hip"]])
     for r, row in enumerate(rows):
         chains = [ln for ln in row["lines"] if len(ln["x"]) == 5]
-        assert len(chains) == config["evaluation"]["fig5_postures"]
+        assert len(chains) == config.evaluation.fig5_postures
         for chain, posture, k in ((chains[0], "crouch", 0), (chains[-1], "stand", -1)):
             got = np.column_stack([chain["x"] - chain["x"][0], chain["y"]])
             # the evaluated samples (exactly, for the learned row), which begin at Crouch and end at Stand

@@ -75,10 +75,10 @@ def test_identify_recovers_known_motors_from_a_noisy_sim_robot_log_over_qi(tmp_p
     assert main(["identify", str(path), "--out", str(out)]) == 0
     assert (tmp_path / "motor.fit.png").stat().st_size > 10_000
     print(capsys.readouterr().out)
-    identified = load_config(out)["motor"]
+    identified = load_config(out).motor
     for joint, (w, zeta) in KNOWN.items():
-        assert identified[joint]["omega_s"] == pytest.approx(w, rel=0.02), joint
-        assert identified[joint]["zeta"] == pytest.approx(zeta, rel=0.02), joint
+        assert getattr(identified, joint).omega_s == pytest.approx(w, rel=0.02), joint
+        assert getattr(identified, joint).zeta == pytest.approx(zeta, rel=0.02), joint
 
 
 def test_a_log_without_commands_is_bad_input(tmp_path):
@@ -117,5 +117,5 @@ def test_a_gap_in_the_log_does_not_bias_the_fit():
     t = fine[sampled]
     noisy = y[sampled] + rng.normal(0, 5e-4, sampled.sum())
     fit = fit_joint("knee", t, 0.5 + u[sampled], noisy, load_config())
-    assert fit.gaps == 1 and fit.excluded == int(round(load_config()["identify"]["gap_settle_s"] / 0.01))
+    assert fit.gaps == 1 and fit.excluded == int(round(load_config().identify.gap_settle_s / 0.01))
     assert fit.omega_s == pytest.approx(0.03, rel=0.01) and fit.zeta == pytest.approx(0.7, rel=0.01)

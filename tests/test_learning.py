@@ -22,7 +22,7 @@ EPISODES = 200
 
 def test_state_bins_follow_the_configured_steps(model, config):
     lp = learning_params(model, config)
-    tol = config["reward"]["limit_tolerance_rad"]
+    tol = config.reward.limit_tolerance_rad
     span = model.limits.upper - model.limits.lower + 2 * tol
     assert lp[learning.L_NA] == math.ceil(span[0] / (math.pi / 20))
     assert lp[learning.L_NK] == math.ceil(span[1] / (math.pi / 20))
@@ -45,8 +45,8 @@ def test_velocity_bins_span_a_share_of_the_urdf_velocity_limit(model, config):
     """0.1 rad/s bins from -range to +range, range = velocity_range_fraction x the URDF velocity limit
     (NAO: 6.40 rad/s no-load speed; half of it is 3.20 rad/s: 32 bins each side of the centre bin)."""
     lp = learning_params(model, config)
-    vrange = config["learning"]["velocity_range_fraction"] * max(model.limits.velocity[:2])
-    half = round(vrange / config["learning"]["velocity_bin_rad_s"])
+    vrange = config.learning.velocity_range_fraction * max(model.limits.velocity[:2])
+    half = round(vrange / config.learning.velocity_bin_rad_s)
     assert lp[learning.L_VHALF] == half and lp[learning.L_NV] == 2 * half + 1
     x = np.zeros(sim.N_STATE)
     x[sim.X_Q:sim.X_Q + 3] = model.posture("crouch")
@@ -94,7 +94,7 @@ def test_episode_records_are_eq5_values(model, config):
     r = learn(model, config, seed=2, episodes=EPISODES)
     fail = r.episode_outcomes == sim.FELL
     fail |= r.episode_outcomes == sim.LIMIT
-    assert np.all(r.episode_rewards[fail] == config["reward"]["fail"])
+    assert np.all(r.episode_rewards[fail] == config.reward.fail)
     assert np.all(r.episode_rewards[r.episode_outcomes == sim.TIMEOUT] == 0.0)
     stood = r.episode_outcomes == sim.STOOD
     assert np.all((r.episode_rewards[stood] > 0) & (r.episode_rewards[stood] < 3))
@@ -116,7 +116,7 @@ def test_greedy_route_replays_in_the_simulator(model, config):
         np.testing.assert_array_equal(res.q, r.greedy_route.q[k])
     assert res.done and res.outcome == r.greedy_outcome
     assert res.reward == pytest.approx(r.greedy_reward, abs=0)
-    np.testing.assert_allclose(np.diff(r.greedy_route.t), config["sim"]["control_dt_s"], atol=1e-9)
+    np.testing.assert_allclose(np.diff(r.greedy_route.t), config.sim.control_dt_s, atol=1e-9)
 
 
 def test_q_values_move_towards_the_terminal_rewards(model, config):
@@ -143,9 +143,9 @@ def test_default_configuration_stands_up_for_a_seed(model, config):
     assert sum(r.greedy_outcome == "stood" for r in results) >= 2
     for r in results:
         if r.greedy_outcome == "stood":
-            assert 0 < r.greedy_reward < config["reward"]["stand"]
+            assert 0 < r.greedy_reward < config.reward.stand
             final = r.greedy_route.q[-1]
-            assert np.all(np.abs(final - model.posture("stand")) <= config["reward"]["stand_tolerance_rad"])
+            assert np.all(np.abs(final - model.posture("stand")) <= config.reward.stand_tolerance_rad)
             routine = route_4s(r.greedy_route, model, config)
             report = check_route(routine, model, config)
             assert report.passed and report["torque_speed"].passed
@@ -157,13 +157,13 @@ def reference_watkins(model, config, seed, episodes):
     learner's update rules."""
     from standup.learn.qlambda import Learner, randint, uniform
 
-    ln = config["learning"]
+    ln = config.learning
     lr = Learner(model, config, seed)
-    q = np.full_like(lr.q, ln["initial_q"])
+    q = np.full_like(lr.q, ln.initial_q)
     e = np.zeros_like(q)
     rng = lr.rng
-    alpha, gamma, lam = ln["learning_rate"], ln["discount"], ln["trace_decay"]
-    replacing = ln["trace_kind"] == "replacing"
+    alpha, gamma, lam = ln.learning_rate, ln.discount, ln.trace_decay
+    replacing = ln.trace_kind == "replacing"
 
     def greedy(row):
         best, choice, ties = row[0], 0, 1
@@ -179,7 +179,7 @@ def reference_watkins(model, config, seed, episodes):
     rewards = []
     live_set = set()  # flat indices of non-zero traces (the dense array e is the definition)
     for ep in range(episodes):
-        eps = max(ln["epsilon_min"], ln["epsilon_start"] * 0.5 ** (ep / ln["epsilon_half_life_episodes"]))
+        eps = max(ln.epsilon_min, ln.epsilon_start * 0.5 ** (ep / ln.epsilon_half_life_episodes))
         sim.sim_reset(lr.p, lr.s, lr.mot, lr.x, lr.work)
         s = state_index(lr.lp, lr.x)
         a = randint(rng, 9) if uniform(rng) < eps else greedy(q[s])
@@ -208,7 +208,7 @@ def reference_watkins(model, config, seed, episodes):
             q.flat[live] += alpha * delta * e.flat[live]
             if is_greedy:
                 e.flat[live] *= gamma * lam
-                dead = live[e.flat[live] < ln["trace_cutoff"]]
+                dead = live[e.flat[live] < ln.trace_cutoff]
                 e.flat[dead] = 0.0
                 live_set -= set(dead.tolist())
             else:

@@ -37,8 +37,8 @@ def motor_model(dt):
 def test_defaults_are_the_papers_identified_motors():
     config = load_config()
     for joint, (w, zeta) in PAPER.items():
-        assert config["motor"][joint]["omega_s"] == w
-        assert config["motor"][joint]["zeta"] == zeta
+        assert getattr(config.motor, joint).omega_s == w
+        assert getattr(config.motor, joint).zeta == zeta
 
 
 @pytest.mark.parametrize("dt", STEPS)

@@ -76,16 +76,16 @@ def feasible(model, config, t, q, qd, qdd, tol=1e-7):
                 and np.all(np.abs(qd) <= bounds.velocity + tol) and np.all(np.abs(chord) <= bounds.velocity + tol)
                 and np.all(np.abs(tau) <= bounds.effort + tol)
                 and np.all(zmp >= bounds.zmp_lo - tol) and np.all(zmp <= bounds.zmp_hi + tol)
-                and np.all(motor_usage(config, tau, qd) <= 1 - config["optimal"]["headroom"] + tol))
+                and np.all(motor_usage(config, tau, qd) <= 1 - config.optimal.headroom + tol))
 
 
 def motor_usage(config, tau, qd, efficiency=None):
     """|tau| / (motors G eta tau_stall) + |qd| G / w0, written out from [electrical]."""
-    e = config["electrical"]
-    eta = e["gear_efficiency"] if efficiency is None else efficiency
-    w0 = e["motor_no_load_speed_rpm"] * 2 * math.pi / 60
-    g = e["gear_ratio"]
-    return np.abs(tau) / (e["motors_per_joint"] * g * eta * e["motor_stall_torque_nm"]) + np.abs(qd) * g / w0
+    e = config.electrical
+    eta = e.gear_efficiency if efficiency is None else efficiency
+    w0 = e.motor_no_load_speed_rpm * 2 * math.pi / 60
+    g = e.gear_ratio
+    return np.abs(tau) / (e.motors_per_joint * g * eta * e.motor_stall_torque_nm) + np.abs(qd) * g / w0
 
 
 # ------------------------------------------------------------------------------------ fast tests
@@ -172,7 +172,7 @@ def test_the_motor_envelope_binds_the_optimum(model, config, solved):
     # with the envelope as a path constraint its fastest samples sit on the line
     traj = solved.trajectory
     usage = motor_usage(config, solved.torques, traj.qd)
-    assert usage.max() == pytest.approx(1 - config["optimal"]["headroom"], abs=1e-6)
+    assert usage.max() == pytest.approx(1 - config.optimal.headroom, abs=1e-6)
 
 
 @pytest.mark.slow
@@ -298,7 +298,7 @@ def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_l
     electrical = optimal_route(model, config, objective="electrical")
     assert electrical.success, electrical.status
     motor = DCMotorModel.from_config(config)
-    volts = config["electrical"]["voltage_v"]
+    volts = config.electrical.voltage_v
 
     def judged(t, q, qd, qdd):
         tau, _ = exact_motion(model, t, q, qd, qdd)
@@ -416,9 +416,9 @@ def test_the_cached_optimum_depends_on_the_motors(model):
 
 def test_bounds_carry_the_envelope_of_the_configured_motors(model):
     config = load_config()
-    e, o = config["electrical"], config["optimal"]
+    e, o = config.electrical, config.optimal
     bounds = problem_bounds(model, config)
     assert bounds.stall_torque_nm == pytest.approx(
-        e["motors_per_joint"] * e["gear_ratio"] * e["gear_efficiency"] * e["motor_stall_torque_nm"], rel=1e-12)
-    assert bounds.no_load_speed_rad_s == pytest.approx(e["motor_no_load_speed_rpm"] * math.pi / 30 / e["gear_ratio"])
-    assert bounds.usage_max == pytest.approx(1 - o["headroom"])
+        e.motors_per_joint * e.gear_ratio * e.gear_efficiency * e.motor_stall_torque_nm, rel=1e-12)
+    assert bounds.no_load_speed_rad_s == pytest.approx(e.motor_no_load_speed_rpm * math.pi / 30 / e.gear_ratio)
+    assert bounds.usage_max == pytest.approx(1 - o.headroom)

@@ -42,7 +42,7 @@ def test_a_reloaded_q_table_rolls_out_the_learners_own_route_bit_for_bit(run_dir
 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["greedy_outcome"] == result.greedy_outcome and summary["greedy_steps"] == len(result.greedy_route) - 1
-    assert read_route_csv(out / "route_4s.csv").duration_s == pytest.approx(config["resample"]["duration_s"])
+    assert read_route_csv(out / "route_4s.csv").duration_s == pytest.approx(config.resample.duration_s)
 
 
 def test_the_policys_state_and_action_follow_the_stored_binning(run_dir, model, config):

@@ -407,8 +407,8 @@ def test_romeo_learns_to_stand_with_the_torque_weight_reduce_suggests(reduced, t
 
     model, _ = reduced("romeo")
     config = load_config()
-    weight = scaled_torque_weight(model, SagittalModel(), config["reward"]["torque_weight"],
-                                  config["reduce"]["reward_check_samples"])
+    weight = scaled_torque_weight(model, SagittalModel(), config.reward.torque_weight,
+                                  config.reduce.reward_check_samples)
     # [electrical] describes NAO's motors; Romeo's torques are far beyond them: no envelope limit here.
     (tmp_path / "w.toml").write_text(f"[reward]\ntorque_weight = {weight!r}\n[sim]\ntorque_speed_limit = false\n")
     code, summary = _learn(model.urdf_path, tmp_path / "run", "--config", str(tmp_path / "w.toml"))
@@ -427,8 +427,8 @@ def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step
 
     model, _ = reduced("talos")
     config = load_config()
-    weight = scaled_torque_weight(model, SagittalModel(), config["reward"]["torque_weight"],
-                                  config["reduce"]["reward_check_samples"])
+    weight = scaled_torque_weight(model, SagittalModel(), config.reward.torque_weight,
+                                  config.reduce.reward_check_samples)
     # [electrical] describes NAO's motors; Talos's torques are far beyond them: no envelope limit here.
     # The README's table of other robots was measured with the learner of that time (mean torque,
     # stand 3, 1 rad/s clip and velocity range, ZMP margin 0, alpha 0.3, lambda 0.8, half-life 2250):

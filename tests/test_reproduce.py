@@ -22,7 +22,7 @@ def test_paper_savings_follow_from_the_paper_tables_raw_values():
     for j in JOINTS:
         assert -saving_pct(t2["ql"][j], t2["stock"][j]) == pytest.approx(t2["change_pct"][j], abs=0.15)
     # Table 1's power is 24.8 V times its current, the default voltage
-    volts = load_config()["electrical"]["voltage_v"]
+    volts = load_config().electrical.voltage_v
     for j in JOINTS:
         assert volts * p["table1"]["current_a"]["ql"][j] == pytest.approx(t1["ql"][j], rel=1e-3)
 
@@ -30,10 +30,10 @@ def test_paper_savings_follow_from_the_paper_tables_raw_values():
 def test_quick_config_shrinks_the_protocol_only():
     config = load_config()
     quick = quick_config(config)
-    assert quick["learning"]["episodes"] < config["learning"]["episodes"]
-    assert quick["calibration"]["best_runs"] < config["calibration"]["best_runs"]
-    assert quick["reward"] == config["reward"] and quick["electrical"] == config["electrical"]
-    assert config["calibration"]["best_runs"] == 50  # the paper's best of 50 stays the default
+    assert quick.learning.episodes < config.learning.episodes
+    assert quick.calibration.best_runs < config.calibration.best_runs
+    assert quick.reward == config.reward and quick.electrical == config.electrical
+    assert config.calibration.best_runs == 50  # the paper's best of 50 stays the default
 
 
 @pytest.mark.slow
@@ -42,7 +42,7 @@ def test_reproduce_quick_runs_the_whole_chain_and_reports_beside_the_paper(tmp_p
     assert main(["reproduce", "--quick", "--out", str(out), "--workers", "1"]) == 0
     m = json.loads((out / "metrics.json").read_text())
     assert m["protocol"]["quick"] is True
-    assert m["protocol"]["best_runs"] == load_config()["reproduce"]["quick"]["best_runs"]
+    assert m["protocol"]["best_runs"] == load_config().reproduce.quick.best_runs
     assert m["baseline"]["label"] == "stock"
     assert m["routine"]["duration_s"] == pytest.approx(4.0)
     assert m["routine"]["dt_s"] == pytest.approx(0.01)
@@ -84,7 +84,7 @@ def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
     # A stricter ZMP margin for the check than the learner's 10 mm, so that some stood routes fail it
     # (with the defaults nearly every stood route passes).
     cfg = overlay(learn_cfg, {"checks": {"zmp_margin_m": 0.02}})
-    params = {k: cfg["learning"][k] for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes")}
+    params = {k: getattr(cfg.learning, k) for k in ("learning_rate", "trace_decay", "epsilon_half_life_episodes")}
     passing, stood = {}, {}
     for seed in range(6):
         result = learn(model, learn_cfg, seed)
@@ -107,6 +107,6 @@ def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
     chosen, _, _, _ = select_winner(model, cfg, learn_cfg, best_bad, notes)
     assert chosen["run"] == 0 and any("do not send" in n for n in notes)
     # The paper's literal rule keeps the highest reward whatever the checks say.
-    literal = {**cfg, "reproduce": {**cfg["reproduce"], "require_check": False}}
+    literal = overlay(cfg, {"reproduce": {"require_check": False}})
     chosen, _, _, _ = select_winner(model, literal, learn_cfg, best, [])
     assert chosen["run"] == 0

@@ -50,10 +50,10 @@ def test_routine_starts_at_crouch_ends_at_stand_even_when_the_route_stops_short(
     np.testing.assert_allclose(v[0], 0.0, atol=0.05)
     np.testing.assert_allclose(v[-1], 0.0, atol=0.05)
     # the end error is blended in over the last fade_s only: before it, the routine is the route
-    fade = config["resample"]["fade_s"]
-    before = out.t <= 4.0 - fade - 4 * config["resample"]["smoothing_s"]
-    plain = resample_route(src, crouch, short, 4.0, 0.01, fade, config["resample"]["smoothing_s"],
-                           timing=config["resample"]["timing"])
+    fade = config.resample.fade_s
+    before = out.t <= 4.0 - fade - 4 * config.resample.smoothing_s
+    plain = resample_route(src, crouch, short, 4.0, 0.01, fade, config.resample.smoothing_s,
+                           timing=config.resample.timing)
     np.testing.assert_allclose(out.q[before], plain.q[before], atol=1e-12)
 
 
@@ -76,8 +76,8 @@ def test_a_route_that_stops_abruptly_near_the_knee_limit_is_not_overshot(model):
     assert np.all(np.diff(knee) <= 1e-12)            # the knee only extends
     assert np.all(np.diff(out.q[:, 0]) >= -1e-12)    # the ankle only rises (Crouch -1.18 -> Stand 0.09)
     # while the route holds still, so does the routine (until the end fade begins)
-    stretch = 4.0 / 1.5 if config["resample"]["timing"] == "stretch" else 1.0
-    hold = (out.t > 1.25 * stretch + 0.4) & (out.t < 4.0 - config["resample"]["fade_s"])
+    stretch = 4.0 / 1.5 if config.resample.timing == "stretch" else 1.0
+    hold = (out.t > 1.25 * stretch + 0.4) & (out.t < 4.0 - config.resample.fade_s)
     np.testing.assert_allclose(out.q[hold, 1], -0.01, atol=1e-9)
 
 

@@ -31,7 +31,7 @@ def test_start_is_crouch_at_rest_and_holding_keeps_it(model, config):
 
 def test_actions_change_commanded_velocities_by_the_increment(model, config):
     sim = StandUpSim(model, config)
-    d = config["sim"]["velocity_increment_rad_s"]
+    d = config.sim.velocity_increment_rad_s
     sim.reset()
     r = sim.step(action_index(+1, -1))
     np.testing.assert_allclose(r.command_v, [d, -d])
@@ -51,7 +51,7 @@ def test_motor_response_equals_ode_integration_of_the_ramped_command(model, conf
     q0, v0 = sim.x[0:3].copy(), sim.x[3:6].copy()
     r = sim.step(action_index(+1, -1))
     for j, joint in enumerate(("ankle", "knee", "hip")):
-        w, z = config["motor"][joint]["omega_s"], config["motor"][joint]["zeta"]
+        w, z = getattr(config.motor, joint).omega_s, getattr(config.motor, joint).zeta
         rate = (r.command_q[j] - prev_cmd[j]) / dt
 
         def f(t, y):
@@ -98,13 +98,13 @@ def test_eq5_leaving_a_limit_gives_fail_reward(model, config):
     r = run_actions(sim, [action_index(0, +1)] * 200)
     assert r.done and r.outcome == "limit"
     upper = position_bounds(model, cfg.checks)[1][1]
-    assert upper == pytest.approx(model.posture("crouch")[1] + cfg["checks"]["posture_tolerance_rad"])
+    assert upper == pytest.approx(model.posture("crouch")[1] + cfg.checks.posture_tolerance_rad)
     assert r.q[1] > upper
-    assert r.reward == cfg["reward"]["fail"] == -10.0
+    assert r.reward == cfg.reward.fail == -10.0
     # The earlier rule: the URDF limit plus limit_tolerance_rad.
     urdf = overlay(cfg, {"reward": {"position_limits": "urdf"}})
     r = run_actions(StandUpSim(model, urdf), [action_index(0, +1)] * 200)
-    assert r.outcome == "limit" and r.q[1] > model.limits.upper[1] + cfg["reward"]["limit_tolerance_rad"]
+    assert r.outcome == "limit" and r.q[1] > model.limits.upper[1] + cfg.reward.limit_tolerance_rad
 
 
 def test_commanded_velocity_is_clipped_at_the_urdf_velocity_limit(model, config):
@@ -112,12 +112,12 @@ def test_commanded_velocity_is_clipped_at_the_urdf_velocity_limit(model, config)
     6.40 rad/s), not a fixed 1 rad/s. With a tenth of it (0.64 rad/s), speeding the ankle's command up
     by +d every step stops there."""
     np.testing.assert_allclose(StandUpSim(model, config).command_velocity_limit, model.limits.velocity[:2])
-    assert config["sim"]["command_velocity_fraction"] == 1.0
+    assert config.sim.command_velocity_fraction == 1.0
     cfg = overlay(config, {"sim": {"command_velocity_fraction": 0.1, "torque_speed_limit": False,
                                    "fall_criterion": "hip", "hip_overhang_m": 1.0}})
     sim = StandUpSim(model, cfg)
     sim.reset()
-    d, vmax = cfg["sim"]["velocity_increment_rad_s"], 0.1 * model.limits.velocity[0]
+    d, vmax = cfg.sim.velocity_increment_rad_s, 0.1 * model.limits.velocity[0]
     seen = [sim.step(action_index(+1, 0)).command_v[0] for _ in range(int(vmax / d) + 3)]
     np.testing.assert_allclose(seen[:3], [d, 2 * d, 3 * d])
     assert max(seen) == pytest.approx(vmax, abs=1e-12) and seen[-1] == pytest.approx(vmax, abs=1e-12)
@@ -128,9 +128,9 @@ def test_leaving_the_torque_speed_envelope_is_a_limit(model, config):
     envelope (|tau| / stall + |qd| / w0 > 1 with the static knee torque), 10 % does not; the
     envelope's numbers are computed here from [electrical] by hand."""
     from standup.sim import step as simmod
-    e = config["electrical"]
-    stall = e["motors_per_joint"] * e["gear_ratio"] * e["gear_efficiency"] * e["motor_stall_torque_nm"]
-    no_load = e["motor_no_load_speed_rpm"] * 2 * np.pi / 60 / e["gear_ratio"]
+    e = config.electrical
+    stall = e.motors_per_joint * e.gear_ratio * e.gear_efficiency * e.motor_stall_torque_nm
+    no_load = e.motor_no_load_speed_rpm * 2 * np.pi / 60 / e.gear_ratio
     crouch = model.posture("crouch")
     s = StandUpSim(model, config)
     for fraction, inside in ((0.1, True), (0.8, False)):
@@ -154,7 +154,7 @@ def test_eq5_falling_gives_fail_reward(model, config):
     sim = StandUpSim(model, config)
     r = run_actions(sim, [action_index(0, -1)] * 200)
     assert r.done and r.outcome == "fell"
-    margin = config["sim"]["zmp_margin_m"]  # falling: the ZMP closer than this to a sole edge
+    margin = config.sim.zmp_margin_m  # falling: the ZMP closer than this to a sole edge
     assert not model.heel_x + margin <= r.zmp_x <= model.toe_x - margin
     assert r.reward == -10.0
     # with a vanishing margin, the ZMP must leave the sole itself
@@ -175,14 +175,14 @@ def test_eq5_timeout_gives_zero(model, config):
     sim = StandUpSim(model, config)
     r = run_actions(sim, [HOLD] * 10_000)
     assert r.outcome == "timeout"
-    assert sim.steps == round(config["sim"]["episode_timeout_s"] / config["sim"]["control_dt_s"])
+    assert sim.steps == round(config.sim.episode_timeout_s / config.sim.control_dt_s)
     assert r.reward == 0.0
 
 
 def scripted_stand_up(sim, model, peak=(0.5, 0.8), decel=0.5, measure=np.sum):
     """A hand-written controller: trapezoidal commanded velocities from Crouch to Stand."""
     stand = model.posture("stand")
-    d = sim.config["sim"]["velocity_increment_rad_s"]
+    d = sim.config.sim.velocity_increment_rad_s
     r = sim.reset()
     torques = []
     while not r.done:
@@ -200,14 +200,14 @@ def test_eq5_standing_still_at_stand_gives_stand_minus_average_summed_torque(mod
     sim = StandUpSim(model, config)
     r, torques = scripted_stand_up(sim, model)
     assert r.outcome == "stood"
-    tol = config["reward"]["stand_tolerance_rad"]
+    tol = config.reward.stand_tolerance_rad
     assert np.all(np.abs(r.q - model.posture("stand")) <= tol)
-    assert np.all(np.abs(r.v) <= config["reward"]["still_velocity_rad_s"])
+    assert np.all(np.abs(r.v) <= config.reward.still_velocity_rad_s)
     # average torque recomputed independently from Pinocchio along the way is the same quantity:
     # per step the |tau| of the three joints summed (the paper's overall torque)
     assert r.average_torque == pytest.approx(np.mean(torques), rel=1e-12)
-    assert r.reward == pytest.approx(config["reward"]["stand"] - np.mean(torques), rel=1e-12)
-    assert 0 < r.reward < config["reward"]["stand"]
+    assert r.reward == pytest.approx(config.reward.stand - np.mean(torques), rel=1e-12)
+    assert 0 < r.reward < config.reward.stand
 
 
 def test_eq5_mean_torque_measure_is_the_old_three_minus_mean(model, config):

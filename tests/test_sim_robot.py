@@ -40,8 +40,8 @@ def test_joint_follows_the_second_order_model_like_scipy(sim):
         clock.t = 50.0 + tk
         measured.append(robot.read(["LKneePitch"], "position")[0])
     u = PchipInterpolator(np.r_[0.0, keys_t], np.r_[start, keys])(np.minimum(t, 0.6))
-    m = config["motor"]["knee"]
-    w, z = m["omega_s"], m["zeta"]
+    m = config.motor.knee
+    w, z = m.omega_s, m.zeta
     ref = signal.lsim(signal.lti([1.0], [w * w, 2 * w * z, 1.0]), u - start, t, interp=True)[1] + start
     assert np.abs(np.array(measured) - ref).max() < 2e-4  # 1 ms steps, midpoint-held command
 
@@ -92,8 +92,8 @@ def test_motion_and_acceleration_are_exact_for_the_interpolated_command(sim):
     robot.advance()
     t_done = robot.sim_time - 50.0
     for joint, motor in checks.items():
-        m = config["motor"][motor]
-        w, z = m["omega_s"], m["zeta"]
+        m = config.motor[motor]
+        w, z = m.omega_s, m.zeta
         u = PchipInterpolator(np.r_[0.0, keys_t], np.r_[start[joint], start[joint] + offsets])
 
         def rhs(t, x):

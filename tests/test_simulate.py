@@ -82,7 +82,7 @@ def test_optimal_routine_stands_in_mujoco_within_its_motors_envelope(nao, config
     from standup.contact.simulation import simulate
     from standup.optimal.column import solve_optimal_route
 
-    route = solve_optimal_route(nao, config, config["evaluation"]["routine_duration_s"])
+    route = solve_optimal_route(nao, config, config.evaluation.routine_duration_s)
     result = simulate(nao, route, config)
     assert result.verdict.name == "stood", result.verdict.reasons
     diffs = _energy_diffs(result.agreement)
@@ -125,7 +125,7 @@ def test_a_routine_check_rejects_for_its_zmp_leaving_the_sole_tips_over_in_mujoc
     result = simulate(nao, route, config)
     assert result.evaluation.metrics["zmp"]["min_margin_m"] < 0  # our ZMP leaves the sole...
     assert result.verdict.name in ("tipped", "fell")  # ...and MuJoCo's foot tips over its toe
-    assert result.verdict.measures["max_heel_lift_m"] > config["simulate"]["lift_threshold_m"]
+    assert result.verdict.measures["max_heel_lift_m"] > config.simulate.lift_threshold_m
 
 
 @pytest.mark.slow
@@ -258,7 +258,7 @@ def test_html_replays_the_simulated_robot_tipping_beside_the_commanded_ghost(nao
     x, y, z, w = base[".quaternion"][-1]["value"]  # the foot's last pose: pitched over its toe
     summary = json.loads((tmp_path / "sim" / "summary.json").read_text())
     assert 2 * np.arctan2(y, w) == pytest.approx(summary["measures"]["max_foot_pitch_rad"], abs=0.05)
-    assert summary["measures"]["max_foot_pitch_rad"] > load_config()["simulate"]["fall_pitch_rad"]
+    assert summary["measures"]["max_foot_pitch_rad"] > load_config().simulate.fall_pitch_rad
 
 
 @pytest.mark.slow

@@ -43,24 +43,24 @@ def test_a_still_record_at_stand_stood(nao):
 
 def test_a_heel_that_lifts_past_the_threshold_and_lands_again_tipped(nao):
     cfg = load_config()
-    lift = cfg["simulate"]["lift_threshold_m"]
+    lift = cfg.simulate.lift_threshold_m
     assert judge(_record(nao, heel=_bump(200, 1.5 * lift)), nao, cfg).name == "tipped"
     assert judge(_record(nao, toe=_bump(200, 0.5 * lift)), nao, cfg).name == "stood"
 
 
 def test_a_flat_foot_that_slides_past_the_threshold_slipped_and_a_tip_takes_precedence(nao):
     cfg = load_config()
-    slide = np.linspace(0.0, 2 * cfg["simulate"]["slip_threshold_m"], 200)
+    slide = np.linspace(0.0, 2 * cfg.simulate.slip_threshold_m, 200)
     assert judge(_record(nao, x=slide), nao, cfg).name == "slipped"
-    both = judge(_record(nao, x=slide, toe=_bump(200, 2 * cfg["simulate"]["lift_threshold_m"])), nao, cfg)
+    both = judge(_record(nao, x=slide, toe=_bump(200, 2 * cfg.simulate.lift_threshold_m)), nao, cfg)
     assert both.name == "tipped" and len(both.reasons) == 2
 
 
 def test_a_pitched_over_foot_or_a_sunken_com_fell(nao):
     cfg = load_config()
-    pitch = np.linspace(0.0, 1.2 * cfg["simulate"]["fall_pitch_rad"], 200)
+    pitch = np.linspace(0.0, 1.2 * cfg.simulate.fall_pitch_rad, 200)
     assert judge(_record(nao, pitch=pitch, stopped=True), nao, cfg).name == "fell"
-    sunk = 0.9 * cfg["simulate"]["fall_com_height_fraction"]
+    sunk = 0.9 * cfg.simulate.fall_com_height_fraction
     assert judge(_record(nao, com_ratio=sunk), nao, cfg).name == "fell"
 
 

@@ -107,16 +107,16 @@ def test_links_without_a_urdf_colour_get_the_configured_robot_colour(tmp_path, m
     urdf = tmp_path / "plain.urdf"
     urdf.write_text(plain)
     shutil.copy(model.urdf_path.with_suffix(".postures.toml"), tmp_path / "plain.postures.toml")
-    colours = {shape_colour(s, config["viz"])[0] for s in read_shapes(SagittalModel(urdf))[0]}
-    assert colours == {tuple(config["viz"]["robot_rgb"])}
-    own = {shape_colour(s, config["viz"])[0] for s in read_shapes(model)[0]}
-    assert tuple(config["viz"]["robot_rgb"]) not in own and len(own) > 1  # the URDF's own colours are kept
+    colours = {shape_colour(s, config.viz)[0] for s in read_shapes(SagittalModel(urdf))[0]}
+    assert colours == {tuple(config.viz.robot_rgb)}
+    own = {shape_colour(s, config.viz)[0] for s in read_shapes(model)[0]}
+    assert tuple(config.viz.robot_rgb) not in own and len(own) > 1  # the URDF's own colours are kept
 
 
 @pytest.mark.parametrize("duration_s", [4.0, 1.0])
 def test_track_zmp_and_com_match_the_model_with_exact_minimum_jerk_derivatives(model, config, duration_s):
     route = stock_routine(model, duration_s=duration_s)
-    times = frame_times(route.duration_s, config["viz"]["frame_rate_hz"])
+    times = frame_times(route.duration_s, config.viz.frame_rate_hz)
     track = make_track("stock", route, model, times, config)
     start, goal = model.posture("crouch"), model.posture("stand")
     T = route.duration_s
@@ -140,7 +140,7 @@ def test_track_zmp_and_com_match_the_model_with_exact_minimum_jerk_derivatives(m
 def test_compared_routines_share_one_time_base_and_the_shorter_holds_its_end(model, config):
     stock = stock_routine(model)
     short = Route(stock.t[:201] * 0.5, stock.q[::2][:201])  # the same motion in 1 s... then held
-    times = frame_times(max(stock.duration_s, short.duration_s), config["viz"]["frame_rate_hz"])
+    times = frame_times(max(stock.duration_s, short.duration_s), config.viz.frame_rate_hz)
     a = make_track("a", stock, model, times, config)
     b = make_track("b", short, model, times, config)
     np.testing.assert_array_equal(a.t, b.t)
@@ -172,14 +172,14 @@ def _swept_x(model, track) -> tuple[float, float]:
 def test_side_layout_puts_the_second_robot_the_configured_gap_after_the_first(model, config):
     from viz.scene import side_by_side_offsets
 
-    times = frame_times(4.0, config["viz"]["frame_rate_hz"])
+    times = frame_times(4.0, config.viz.frame_rate_hz)
     tracks = [make_track("a", stock_routine(model), model, times, config),
               make_track("b", Route([0.0, 4.0], [model.posture("crouch")] * 2), model, times, config)]
     shapes, _ = read_shapes(model)
-    offsets = side_by_side_offsets(model, shapes, tracks, config["viz"]["side_gap_m"])
+    offsets = side_by_side_offsets(model, shapes, tracks, config.viz.side_gap_m)
     (lo_a, hi_a), (lo_b, hi_b) = _swept_x(model, tracks[0]), _swept_x(model, tracks[1])
     assert offsets[0] == 0.0
-    assert (lo_b + offsets[1]) - hi_a == pytest.approx(config["viz"]["side_gap_m"], abs=1e-9)
+    assert (lo_b + offsets[1]) - hi_a == pytest.approx(config.viz.side_gap_m, abs=1e-9)
 
 
 # ------------------------------------------------------------------ bad input
@@ -241,7 +241,7 @@ def test_html_page_is_self_contained_and_no_server_survives(tmp_path, model):
     animations = [c for c in commands if c["type"] == "set_animation"]
     assert len(animations) == 1
     clips = {a["path"]: a["clip"] for a in animations[0]["animations"]}
-    frames = len(frame_times(4.0, load_config()["viz"]["frame_rate_hz"]))
+    frames = len(frame_times(4.0, load_config().viz.frame_rate_hz))
     for who in ("routine", "compare"):  # both routines, in step, on the same frames
         for node in ("links/j1", "links/j2", "links/j3", "com", "zmp"):
             keys = clips[f"/meshcat/{who}/{node}"]["tracks"][0]["keys"]
@@ -525,7 +525,7 @@ def test_chromium_shows_the_legend_naming_the_learned_and_the_stock_robot_and_th
     # the bar as drawn: its dark background, its text, and one exact swatch per entry
     assert np.mean(np.all(bar < 40, axis=2)) > 0.6
     assert np.sum(np.all(bar > 200, axis=2)) > 300  # white text
-    v = config["viz"]
+    v = config.viz
     for key in ("robot_rgb", "ghost_rgb", "com_rgb", "zmp_rgb", "sole_rgb"):
         rgb = np.round(255 * np.asarray(v[key])).astype(int)
         assert np.sum(np.all(np.abs(bar - rgb) <= 3, axis=2)) >= 150, f"no {key} swatch in the legend"

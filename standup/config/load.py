@@ -145,10 +145,12 @@ def load_config(path: str | Path | None = None) -> Config:
 def overlay(base: Config, user: dict, source: str | Path | None = None) -> Config:
     """``base`` with the values of ``user`` (nested dicts as in a TOML file), every key checked against
     the declared sections, types and ranges, and the ORDERED pairs against the result."""
-    merged = _merge(base.as_dict(), _checked(Config, user, source, ""))
+    base_values = {**default_config().as_dict(), **base.as_dict()}  # a view's left-out sections: left out again below
+    merged = _merge(base_values, _checked(Config, user, source, ""))
     config = _build(Config, _checked(Config, merged, source, ""), source, "")  # every value in its stored form
     check_ordered(config, source)
-    return config
+    left_out = [f.name for f in dataclasses.fields(base) if getattr(base, f.name) is None and f.name not in user]
+    return config.without(*left_out) if left_out else config
 
 
 def check_ordered(config: Config, source=None) -> None:
