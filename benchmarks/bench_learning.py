@@ -44,13 +44,13 @@ def plain_python_us(model, config, steps=20_000, seed=0) -> float:
     """A simple but real learning step in plain Python: epsilon-greedy action, motor update (the
     exact ZOH matrices, as vector arithmetic), pin.rnea torques, a reward from them, state binning,
     one-step Q update on a numpy table."""
-    dt = config["sim"]["control_dt_s"]
-    d = config["sim"]["velocity_increment_rad_s"]
+    dt = config.sim.control_dt_s
+    d = config.sim.velocity_increment_rad_s
     motor = MotorModel.from_config(config, dt)
     lp = learning_params(model, config)
     q_table = np.zeros((n_states(lp), 9))
     rng = np.random.default_rng(seed)
-    alpha, eps = config["learning"]["learning_rate"], 0.1
+    alpha, eps = config.learning.learning_rate, 0.1
     crouch = model.posture("crouch")
     m, data = model.model, model.data
     na, nk, nv, half = (int(lp[k]) for k in (ql.L_NA, ql.L_NK, ql.L_NV, ql.L_VHALF))

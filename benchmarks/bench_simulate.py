@@ -22,9 +22,9 @@ from standup.model.sagittal import SagittalModel
 
 def main() -> None:
     model, config = SagittalModel(), load_config()
-    sim = config["simulate"]
+    sim = config.simulate
     route = stock_routine(model)
-    simulated_s = sim["preroll_s"] + route.duration_s + sim["settle_s"]
+    simulated_s = sim.preroll_s + route.duration_s + sim.settle_s
     start = time.perf_counter()
     simulate_route(model, route, config)
     wall_run = time.perf_counter() - start

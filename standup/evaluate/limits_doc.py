@@ -25,7 +25,7 @@ LIMIT_MEANINGS = {
 def _value(config: Config, dotted: str):
     node = config
     for part in dotted.split("."):
-        node = node[part]
+        node = getattr(node, part)
     return node
 
 
