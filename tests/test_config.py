@@ -218,6 +218,20 @@ def test_the_configuration_is_frozen_and_its_transitional_mapping_is_read_only()
     assert hash(overlay(config, {"viz": {"side_gap_m": 0.2}})) != hash(config)  # every value immutable
 
 
+def test_a_derived_section_is_checked_like_a_loaded_one():
+    """dataclasses.replace cannot make a section the loader would refuse."""
+    import dataclasses
+
+    config = default_config()
+    with pytest.raises(InputError, match=r"'learning.learning_rate' must be in \(0, 1\], not 5"):
+        dataclasses.replace(config.learning, learning_rate=5.0)
+    with pytest.raises(InputError, match="'sim.torso_pitch' must be one of blend, upright"):
+        dataclasses.replace(config.sim, torso_pitch="sideways")
+    with pytest.raises(InputError, match="hidden_layers"):
+        dataclasses.replace(config.ppo, hidden_layers=(64, 0))
+    assert dataclasses.replace(config.reward, torque_weight=0.0).torque_weight == 0.0
+
+
 def test_derived_configurations_equal_the_same_overlay():
     from standup.protocol.calibration import config_with_params
     from standup.protocol.reproduce import quick_config

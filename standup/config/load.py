@@ -42,6 +42,30 @@ def _is_section(kind) -> bool:
     return isinstance(kind, type) and issubclass(kind, Section)
 
 
+def check_section(section: Section, source="config") -> None:
+    """InputError unless every value of ``section`` (not its subsections: they check themselves) has
+    its declared type and lies in its declared range and choices (lists may be tuples)."""
+    path = _TABLES.get(type(section), type(section).__name__)
+    for f in dataclasses.fields(section):
+        value = getattr(section, f.name)
+        if _is_section(f.type):
+            if not (isinstance(value, f.type) or (value is None and type(section) is Config)):
+                raise InputError(source, f"'{path}{f.name}' must be a [{path}{f.name}] section, not {_shown(value)}")
+        else:
+            check_value(f"{path}{f.name}", value, f, source)
+
+
+def _tables(cls=Config, prefix: str = "") -> dict[type, str]:
+    """Section class -> its dotted table prefix ("sim.", "reproduce.quick."; one shared by several
+    tables, like the three joint motors, gets "motor.<joint>.")."""
+    out: dict[type, str] = {cls: prefix}
+    for f in dataclasses.fields(cls):
+        if _is_section(f.type):
+            for sub, path in _tables(f.type, f"{prefix}{f.name}.").items():
+                out[sub] = path if sub not in out or out[sub] == path else f"{prefix}<{cls.__name__.lower()}>."
+    return out
+
+
 def _element_type(kind):
     """int, float, bool or str for a scalar or tuple[X, ...] field type (None: a section)."""
     if get_origin(kind) is tuple:
@@ -82,11 +106,14 @@ def declared_range(dotted: str) -> Range | None:
     return None if s is None else s.range
 
 
+_TABLES = {}  # filled below, once the declarations are known
+
 #: Derived, read-only views of the declarations (sections.py is the one place they are written):
 #: dotted key -> range text, -> choices, and the keys that name a posture.
 RANGES: dict[str, str] = {k: str(declared(f).range) for k, f in _declarations().items() if declared(f).range}
 CHOICES: dict[str, tuple[str, ...]] = {k: declared(f).choices for k, f in _declarations().items() if declared(f).choices}
 POSTURE_KEYS: frozenset[str] = frozenset(k for k, f in _declarations().items() if declared(f).posture)
+_TABLES.update(_tables())
 
 
 class ConfigEntry(NamedTuple):

@@ -17,6 +17,13 @@ class Section:
     tests/test_config_access.py lists every remaining dict-style access in standup/, and this
     mapping access goes once that list is empty."""
 
+    def __post_init__(self) -> None:
+        """Every value checked against its declaration, so that ``dataclasses.replace`` cannot make a
+        section the loader would refuse (InputError naming the key)."""
+        from standup.config.load import check_section
+
+        check_section(self)
+
     def as_dict(self) -> dict[str, Any]:
         """Plain nested dicts in declaration order, lists for tuples (what TOML, JSON and fingerprints
         hold); a section set to None (``Config.without``) is left out."""
