@@ -7,12 +7,13 @@ import pytest
 from protocol_toy import toy_task
 from ray_cluster import LocalRayCluster
 
+from standup.config.load import load_config, overlay
 from standup.io.exceptions import InputError
 from standup.protocol.backends import InProcessBackend, ProcessPoolBackend, make_backend
 from standup.protocol.calibration import CALIBRATION_CSV, run_calibration
 from standup.protocol.grid import grid_from_mapping
 
-CONFIG = {"calibration": {"runs": 3, "best_runs": 4, "seed": 0}, "learning": {}}
+CONFIG = overlay(load_config(), {"calibration": {"runs": 3, "best_runs": 4, "seed": 0}})
 GRID = grid_from_mapping({"learning_rate": [0.1, 0.3], "trace_decay": [0.5, 0.9],
                           "epsilon_half_life_episodes": [20.0, 80.0]}, "test", {})
 

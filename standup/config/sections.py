@@ -71,10 +71,10 @@ def section(cls):
 
 @section
 class Limits(Section):
-    """[limits] Bounds on the work and memory a small input may ask for; beyond them the input is..."""
+    """[limits] Bounds on the work and memory a small input may ask for."""
 
     max_input_bytes: int = setting('bytes', range='[1000, 10000000000]',
-        doc='Bounds on the work and memory a small input may ask for; beyond them the input is refused (exit 2, one...')
+        doc='Largest route CSV or sensor log')
     max_field_chars: int = setting('characters', range='[32, 100000]',
         doc='Longest field of a CSV (characters): a number needs at most ~25')
     max_route_rows: int = setting('rows', range='[2, 10000000]',
@@ -91,7 +91,7 @@ class Limits(Section):
 
 @section
 class JointMotor(Section):
-    """[motor.ankle] settings."""
+    """[motor.ankle], [motor.knee], [motor.hip]: one joint's Eq. 2 motor model."""
 
     omega_s: float = setting('s', range='(0, 1]', doc="Time constant w of the joint's Eq. 2 motor model")
     zeta: float = setting('1', range='(0, 100]', doc="Damping ratio zeta of the joint's Eq. 2 motor model")
@@ -99,7 +99,7 @@ class JointMotor(Section):
 
 @section
 class Motor(Section):
-    """[motor] settings."""
+    """[motor] The second-order joint motor model of the paper (Eq. 2), per joint."""
 
     ankle: JointMotor
     knee: JointMotor
@@ -111,7 +111,7 @@ class Checks(Section):
     """[checks] Safety checks of a route before export or sending (standup check / export / send)."""
 
     joint_limit_margin_rad: float = setting('rad', range='[0, 0.5]',
-        doc='Safety checks of a route before export or sending (standup check / export / send)')
+        doc="Every sample stays this far inside the URDF's position limits")
     posture_tolerance_rad: float = setting('rad', range='[0, 0.1]',
         doc="NAO's own postures sit on their limits (Stand's knee 1.5e-8 rad below its lower limit, Crouch's knee 2.6...")
     limit_tolerance_rad: float = setting('rad', range='[0, 0.01]',
@@ -143,7 +143,7 @@ class Send(Section):
     """[send] Sending a route to a NAO over qi (standup send, and the script of standup export..."""
 
     posture_speed_fraction: float = setting('1', range='(0, 1]',
-        doc='Sending a route to a NAO over qi (standup send, and the script of standup export --format naoqi-py)')
+        doc='Peak speed of the move to the start posture, as a fraction of full speed')
     start_tolerance_rad: float = setting('rad', range='(0, 0.5]',
         doc='After that move, every commanded leg joint must be within this distance (rad) of the start posture,...')
     stiffness: float = setting('1', range='[0, 1]', doc='Stiffness given to the whole body before moving (0..1)')
@@ -159,7 +159,7 @@ class SimRobot(Section):
     """[sim_robot] The simulated NAO of standup sim-robot (a qi service for end-to-end tests of send..."""
 
     step_s: float = setting('s', range='[0.0001, 0.01]',
-        doc='The simulated NAO of standup sim-robot (a qi service for end-to-end tests of send --record)')
+        doc='Motor model step of the simulated NAO')
     position_noise_rad: float = setting('rad', range='[0, 0.1]',
         doc='Standard deviation of Gaussian noise added to measured positions (rad) and currents (A); 0: none')
     current_noise_a: float = setting('A', range='[0, 1]',
@@ -175,7 +175,7 @@ class Identify(Section):
     """[identify] standup identify: output-error PEM of each joint's motor model from a sensor log."""
 
     omega_min_s: float = setting('s', range='(0, 1]',
-        doc="standup identify: output-error PEM of each joint's motor model from a sensor log")
+        doc='Lower end of the w search box')
     omega_max_s: float = setting('s', range='(0, 10]', doc='Upper end of the w search box')
     zeta_min: float = setting('1', range='(0, 100]', doc='Lower end of the zeta search box')
     zeta_max: float = setting('1', range='(0, 1000]', doc='Upper end of the zeta search box')
@@ -196,7 +196,7 @@ class Sim(Section):
     """[sim] The learning simulator (standup/sim/step.py): one control step = action -> commanded..."""
 
     control_dt_s: float = setting('s', range='[0.001, 0.05]',
-        doc='The learning simulator (standup/sim/step.py): one control step = action -> commanded velocities ->...')
+        doc='Control step: one Q-learning decision')
     velocity_increment_rad_s: float = setting('rad/s', range='(0, 10]',
         doc="Change of a commanded joint velocity per action (rad/s): the paper's fixed increment d")
     command_hold: str = setting(choices=('ramp', 'step'),
@@ -220,10 +220,10 @@ class Sim(Section):
 
 @section
 class Reward(Section):
-    """[reward] The paper's Eq."""
+    """[reward] The paper's Eq. 5, given once at the end of an episode."""
 
-    fail: float = setting('1', range='[-1000000, 1000000]', doc="The paper's Eq")
-    torque_measure: str = setting(choices=('sum', 'mean'), doc='Eq')
+    fail: float = setting('1', range='[-1000000, 1000000]', doc="Eq. 5's reward for leaving a joint limit (position or torque-speed envelope) or falling")
+    torque_measure: str = setting(choices=('sum', 'mean'), doc="Eq. 5's torque term: the joints' |tau| summed at each step, or their mean")
     stand: float = setting('1', range='[-1000000, 1000000]',
         doc='Reward base for standing still at Stand: reward = stand - torque_weight * average torque')
     timeout: float = setting('1', range='[-1000000, 1000000]', doc='Reward at time-out (neither failed nor stood)')
@@ -243,7 +243,7 @@ class Reward(Section):
 class Learning(Section):
     """[learning] Tabular Watkins Q(lambda) (standup/learn/qlambda.py)."""
 
-    episodes: int = setting('1', range='[1, 1000000]', doc='Tabular Watkins Q(lambda) (standup/learn/qlambda.py)')
+    episodes: int = setting('1', range='[1, 1000000]', doc='Episodes per learning run')
     learning_rate: float = setting('1', range='(0, 1]', doc='Learning rate alpha (calibrated by the protocol)')
     trace_decay: float = setting('1', range='[0, 1]',
         doc='Eligibility-trace decay lambda (the paper\'s "gamma" of its calibration; calibrated)')
@@ -251,7 +251,7 @@ class Learning(Section):
         doc='Exploration: epsilon = max(epsilon_min, epsilon_start * 0.5 ** (episode / half_life)); the half-life is...')
     epsilon_start: float = setting('1', range='[0, 1]', doc='Exploration rate at episode 0')
     epsilon_min: float = setting('1', range='[0, 1]', doc='Lowest exploration rate')
-    discount: float = setting('1', range='(0, 1]', doc='Discount factor')
+    discount: float = setting('1', range='(0, 1]', doc='Discount factor of Q(lambda)')
     initial_q: float = setting('1', range='[-1000000, 1000000]',
         doc="Initial Q of every state-action pair: optimistic (above time-out's 0, below every plausible stand's 0.78...")
     trace_kind: str = setting(choices=('replacing', 'accumulating'),
@@ -274,7 +274,7 @@ class Resample(Section):
     """[resample] The learned route as a routine for the robot (standup/learn/resample.py): stretched to..."""
 
     duration_s: float = setting('s', range='(0, 60]',
-        doc='The learned route as a routine for the robot (standup/learn/resample.py): stretched to this duration (s;...')
+        doc='Duration of the 4 s routine made from the learned route')
     dt_s: float = setting('s', range='[0.001, 0.1]', doc='Sample step of the 4 s routine')
     fade_s: float = setting('s', range='(0, 30]',
         doc='Over the last fade_s (s) the routine blends from the learned route onto Stand with a minimum-jerk weight...')
@@ -289,7 +289,7 @@ class Reduce(Section):
     """[reduce] `standup reduce`: lumping a full humanoid into the sagittal chain (see the README..."""
 
     symmetry_tolerance_m: float = setting('m', range='[0, 0.01]',
-        doc="`standup reduce`: lumping a full humanoid into the sagittal chain (see the README section 'Bring your own...")
+        doc='Largest left-right gap between mirrored pitch axes in the sagittal plane')
     axis_tolerance_rad: float = setting('rad', range='[0, 0.1]',
         doc="Largest tilt (rad) of a mapped joint's axis away from the lateral y axis at the reference posture")
     limit_margin_rad: float = setting('rad', range='[0, 0.5]',
@@ -313,7 +313,7 @@ class CalibrationGrid(Section):
     """[calibration.grid] Values tried per parameter (the sweep runs all 5 x 5 x 5 = 125 combinations, as in the..."""
 
     learning_rate: tuple[float, ...] = setting('1', range='(0, 1] x1..20',
-        doc='Values tried per parameter (the sweep runs all 5 x 5 x 5 = 125 combinations, as in the paper)')
+        doc='Learning rates alpha tried by the sweep')
     trace_decay: tuple[float, ...] = setting('1', range='[0, 1] x1..20',
         doc='trace_decay (lambda, 1): steps of 0.1 around 0.5, inside the narrow band where the learner stands (0.25...')
     epsilon_half_life_episodes: tuple[float, ...] = setting('episodes', range='(0, 10000000] x1..20',
@@ -324,7 +324,7 @@ class CalibrationGrid(Section):
 class Calibration(Section):
     """[calibration] The paper's protocol (Sect. 3.1 and 5.1): a coarse sweep of the three learning..."""
 
-    runs: int = setting('1', range='[1, 1000]', doc='learning runs per parameter set in the sweep (paper: 5)')
+    runs: int = setting('1', range='[1, 1000]', doc='Learning runs per parameter set in the sweep (paper: 5)')
     best_runs: int = setting('1', range='[1, 10000]', doc='learning runs of the winning set (paper: 50)')
     seed: int = setting('1', range='[0, 9223372036854775807]',
         doc="root seed mixed into every run's seed (run seed = hash of stage, root, parameters, run index)")
@@ -343,8 +343,8 @@ class Evaluation(Section):
         doc='s, Savitzky-Golay window (25 samples at 10 ms): suppresses ~2 mrad encoder noise, leaves a 4 s stand-up...')
     smoothing_order: int = setting('1', range='[1, 7]',
         doc='polynomial order of the Savitzky-Golay fit (exact for cubic motion within a window)')
-    power_std_of: str = setting(choices=('abs', 'signed'), doc='Eq')
-    fig5_postures: int = setting('1', range='[2, 30]', doc='stick figures per routine in Fig')
+    power_std_of: str = setting(choices=('abs', 'signed'), doc="Eq. 7's deviation of |tau w| (abs) or of signed tau w (signed)")
+    fig5_postures: int = setting('1', range='[2, 30]', doc='Stick figures per routine in Fig. 5, evenly spaced in time')
 
 
 @section
@@ -403,7 +403,7 @@ class ReproduceQuick(Section):
 class Reproduce(Section):
     """[reproduce] `standup reproduce`: the whole paper protocol (calibrate, best of N, 4 s routine,..."""
 
-    require_check: bool = setting(doc='`standup reproduce`: the whole paper protocol (calibrate, best of N, 4 s routine, evaluation against the...')
+    require_check: bool = setting(doc="Keep the highest-reward run whose 4 s routine passes standup check (false: the paper's literal rule)")
     quick: ReproduceQuick
 
 
@@ -412,7 +412,7 @@ class Optimal(Section):
     """[optimal] The energy-optimal reference motion (standup optimal, the README section 'The..."""
 
     duration_s: float = setting('s', range='[0.1, 60]',
-        doc="The energy-optimal reference motion (standup optimal, the README section 'The energy-optimal reference')")
+        doc='Duration of the Crouch-to-Stand motion')
     objective: str = setting(choices=('lost-energy', 'electrical'),
         doc='What to minimise: "lost-energy" (Eq. 8, (1/T) integral of tau^T tau) or "electrical" (mean electrical...')
     knot_spacing_s: float = setting('s', range='[0.005, 10]',
@@ -490,9 +490,9 @@ class Env(Section):
     """[env] Gymnasium environment standup/NaoStandUp-v0, render_mode="rgb_array": display choices..."""
 
     render_width_px: int = setting('px', range='[16, 4096]',
-        doc='Gymnasium environment standup/NaoStandUp-v0, render_mode="rgb_array": display choices only (the drawing\'s...')
+        doc='Width of a rgb_array frame')
     render_height_px: int = setting('px', range='[16, 4096]', doc='Height of a rgb_array frame')
-    render_background_rgb: tuple[float, ...] = setting('rgb', range='[0, 1] x3', doc='white')
+    render_background_rgb: tuple[float, ...] = setting('rgb', range='[0, 1] x3', doc='Background colour of a rgb_array frame')
     render_ground_rgb: tuple[float, ...] = setting('rgb', range='[0, 1] x3', doc='the ground line z = 0: grey')
     render_robot_rgb: tuple[float, ...] = setting('rgb', range='[0, 1] x3',
         doc='links and the knee/hip/head markers: blue')
@@ -525,7 +525,7 @@ class Simulate(Section):
     rotor_inertia_kg_m2: float = setting('kg m^2', range='(0, 1]',
         doc="kg m^2, ESTIMATE: the drives' rotor inertia reflected to each merged joint (MuJoCo armature), J_rotor G^2...")
     servo_bandwidth_hz: float = setting('Hz', range='[5, 100]',
-        doc='Hz, PD bandwidth w / 2 pi (kp = M_jj w^2); range [5, 100]: 4x the slowest Eq')
+        doc='PD bandwidth w / 2 pi of the servos (kp = M_jj w^2)')
     servo_damping_ratio: float = setting('1', range='[0.3, 3]',
         doc='PD damping ratio (kd = 2 zeta M_jj w); range [0.3, 3]: critically damped')
     torque_speed_envelope: str = setting(choices=('auto', 'on', 'off'),
@@ -551,7 +551,7 @@ class Compare(Section):
     """[compare] `standup compare`: learners side by side on the same task (the README section..."""
 
     budget_steps: int = setting('steps', range='[1, 100000000]',
-        doc="`standup compare`: learners side by side on the same task (the README section 'Comparing learners')")
+        doc='Training budget of every run of every learner, in control steps')
     confidence: float = setting('1', range='(0, 1)',
         doc='Two-sided confidence level of the intervals (dimensionless, range (0, 1)): Student t over seeds for the...')
 
@@ -561,7 +561,7 @@ class PPO(Section):
     """[ppo] PPO (stable-baselines3, the optional extra `ppo`) for `standup compare --learner ppo`."""
 
     n_envs: int = setting('1', range='[1, 64]',
-        doc='PPO (stable-baselines3, the optional extra `ppo`) for `standup compare --learner ppo`')
+        doc='Parallel copies of the environment per rollout')
     n_steps: int = setting('steps', range='[1, 100000]',
         doc='Steps per environment per rollout (count, range [1, 1e5])')
     batch_size: int = setting('1', range='[1, 6400000]', doc='Minibatch size (count, must divide n_envs * n_steps)')
