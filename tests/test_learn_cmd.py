@@ -109,4 +109,4 @@ def test_config_toml_reloads_to_the_same_configuration(tmp_path):
 
     _, out = learn(tmp_path, "run")
     summary = json.loads((out / "summary.json").read_text())
-    assert load_config(out / "config.toml") == summary["configuration"]
+    assert load_config(out / "config.toml").as_dict() == summary["configuration"]
