@@ -115,5 +115,6 @@ def test_the_scan_finds_dict_style_access(tmp_path):
 
 def test_no_dict_style_configuration_access_is_left():
     files = sorted((ROOT / "standup").rglob("*.py")) + sorted((ROOT / "viz").rglob("*.py"))
-    left = [hit for path in files if "standup/config/" not in path.as_posix() for hit in dict_style_accesses(path)]
+    own = {"standup/config/sections.py", "standup/config/load.py", "standup/config/fields.py"}  # the mapping itself
+    left = [hit for path in files if path.relative_to(ROOT).as_posix() not in own for hit in dict_style_accesses(path)]
     assert not left, "dict-style configuration access (use attributes):\n" + "\n".join(left)
