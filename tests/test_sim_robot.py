@@ -92,7 +92,7 @@ def test_motion_and_acceleration_are_exact_for_the_interpolated_command(sim):
     robot.advance()
     t_done = robot.sim_time - 50.0
     for joint, motor in checks.items():
-        m = config.motor[motor]
+        m = getattr(config.motor, motor)
         w, z = m.omega_s, m.zeta
         u = PchipInterpolator(np.r_[0.0, keys_t], np.r_[start[joint], start[joint] + offsets])
 

@@ -97,7 +97,7 @@ def test_the_robot_model_carries_the_urdf_masses_inertias_and_gravity_exactly():
     model = SagittalModel()
     config = load_config()
     cm = build_contact_model(model, config)
-    rotor = config.simulate["rotor_inertia_kg_m2"] * np.eye(3)  # the drives' inertia, MuJoCo's armature
+    rotor = config.simulate.rotor_inertia_kg_m2 * np.eye(3)  # the drives' inertia, MuJoCo's armature
     data = mujoco.MjData(cm.model)
     rng = np.random.default_rng(0)
     for _ in range(5):

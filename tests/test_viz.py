@@ -527,7 +527,7 @@ def test_chromium_shows_the_legend_naming_the_learned_and_the_stock_robot_and_th
     assert np.sum(np.all(bar > 200, axis=2)) > 300  # white text
     v = config.viz
     for key in ("robot_rgb", "ghost_rgb", "com_rgb", "zmp_rgb", "sole_rgb"):
-        rgb = np.round(255 * np.asarray(v[key])).astype(int)
+        rgb = np.round(255 * np.asarray(getattr(v, key))).astype(int)
         assert np.sum(np.all(np.abs(bar - rgb) <= 3, axis=2)) >= 150, f"no {key} swatch in the legend"
     # the 3-D view sits above the bar, whole: both robots and the sole plates are in it
     m = _masks(img, facts)
