@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from standup.config.sections import Config, Learning
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model import kernel
 from standup.model.motor import MotorModel
@@ -51,7 +51,7 @@ class LearningResult:
     wall_s: float                   # wall time of learning + rollout (s), compilation excluded
     seed: int = 0
     greedy_trace: dict = field(default_factory=dict)  # v, a, tau, zmp, com of the rollout (arrays)
-    config: Config = field(default_factory=dict)
+    config: Config | None = None
 
     @property
     def steps_per_s(self) -> float:
@@ -78,7 +78,7 @@ def learning_params(model, config: Config) -> np.ndarray:
     p[L_ANKLE_LO], p[L_KNEE_LO] = lo[0], lo[1]
     p[L_NA] = max(1, math.ceil((hi[0] - lo[0]) / abin))
     p[L_NK] = max(1, math.ceil((hi[1] - lo[1]) / abin))
-    half = max(0, math.ceil(velocity_range(model, config.learning) / vbin - 0.5))
+    half = max(0, math.ceil(velocity_range(model, config) / vbin - 0.5))
     p[L_VHALF] = half
     p[L_NV] = 2 * half + 1
     if n_states(p) > ln["max_states"]:
@@ -87,11 +87,11 @@ def learning_params(model, config: Config) -> np.ndarray:
     return p
 
 
-def velocity_range(model, learning: Learning) -> float:
+def velocity_range(model, config: Config) -> float:
     """Velocity (rad/s) beyond which joint speeds share the outermost state bin: ``[learning]
     velocity_range_fraction`` of the larger of the ankle's and knee's URDF velocity limits."""
-    fraction = learning.velocity_range_fraction
-    return float(min(fraction * np.max(model.limits.velocity[:2]), learning.velocity_range_rad_s))
+    fraction = config.learning.velocity_range_fraction
+    return float(min(fraction * np.max(model.limits.velocity[:2]), config.learning.velocity_range_rad_s))
 
 
 def n_states(lp: np.ndarray) -> int:

@@ -28,7 +28,7 @@ from numba import njit
 from scipy.linalg import expm
 
 from standup.config.load import declared_setting
-from standup.config.sections import Config, Sim
+from standup.config.sections import Config
 from standup.model import kernel
 from standup.model.envelope import TorqueSpeedEnvelope
 from standup.model.motor import MotorModel
@@ -106,12 +106,12 @@ def position_limits(model, config: Config) -> tuple[np.ndarray, np.ndarray, floa
     return model.limits.lower, model.limits.upper, config.reward.limit_tolerance_rad
 
 
-def command_velocity_limits(model, sim: Sim) -> np.ndarray:
+def command_velocity_limits(model, config: Config) -> np.ndarray:
     """(2,) ankle and knee commanded-velocity clips (rad/s): ``[sim] command_velocity_fraction`` of
     the URDF velocity limits (NAO: the motors' no-load speed at the joint, 6.40 rad/s), at most
     ``max_command_velocity_rad_s``."""
-    limit = sim.command_velocity_fraction * np.asarray(model.limits.velocity[:2], float)
-    return np.minimum(limit, sim.max_command_velocity_rad_s)
+    limit = config.sim.command_velocity_fraction * np.asarray(model.limits.velocity[:2], float)
+    return np.minimum(limit, config.sim.max_command_velocity_rad_s)
 
 
 def sim_params(model, config: Config) -> np.ndarray:
@@ -121,7 +121,7 @@ def sim_params(model, config: Config) -> np.ndarray:
     s = np.zeros(N_SIM)
     s[DT] = dt
     s[DV] = sim["velocity_increment_rad_s"]
-    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config.sim)
+    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config)
     s[MAX_STEPS] = max(1, int(round(sim["episode_timeout_s"] / dt)))
     s[LOWER:LOWER + 3], s[UPPER:UPPER + 3], s[LIMIT_TOL] = position_limits(model, config)
     crouch, stand = model.posture("crouch"), model.posture("stand")
