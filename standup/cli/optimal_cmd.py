@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import io
 from pathlib import Path
 
@@ -10,7 +9,8 @@ import numpy as np
 
 from standup.config.load import CHOICES, check_option, config_to_toml, load_config
 from standup.io.exceptions import CheckFailed
-from standup.io.files import atomic_write_json, atomic_write_text, staged_out_dir
+from standup.io.files import atomic_write_json, atomic_write_text, csv_text, staged_out_dir
+from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
 from standup.model.sagittal import SagittalModel
 from standup.optimal.problem import stock_trajectory
@@ -32,12 +32,9 @@ def add_parser(sub) -> None:
 
 def convergence_csv(iterations: list[dict]) -> str:
     """The solver's per-iteration log as CSV text."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["iteration", "cost", "constraint_violation", "dual_infeasibility"])
-    for it in iterations:
-        writer.writerow([it["iteration"], repr(it["cost"]), repr(it["constraint_violation"]), repr(it["dual_infeasibility"])])
-    return buf.getvalue()
+    return csv_text(["iteration", "cost", "constraint_violation", "dual_infeasibility"],
+                    ([it["iteration"], repr(it["cost"]), repr(it["constraint_violation"]), repr(it["dual_infeasibility"])]
+                     for it in iterations))
 
 
 def plot(path, result, stock, stock_tau) -> None:
@@ -49,7 +46,7 @@ def plot(path, result, stock, stock_tau) -> None:
 
     traj = result.trajectory
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    for j, name in enumerate(("ankle", "knee", "hip")):
+    for j, name in enumerate(JOINTS):
         line, = axes[0].plot(traj.t, traj.q[:, j], label=f"{name} optimal")
         axes[0].plot(stock.t, stock.q[:, j], "--", color=line.get_color(), label=f"{name} stock")
         axes[1].plot(traj.t, result.torques[:, j], color=line.get_color(), label=f"{name} optimal")

@@ -22,8 +22,7 @@ import numpy as np
 
 from standup.config.sections import Config
 from standup.io.exceptions import InputError
-
-JOINTS = ("ankle", "knee", "hip")
+from standup.model.joints import JOINTS
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,7 @@ import numpy as np
 
 from standup.config.sections import Config
 from standup.model.envelope import TorqueSpeedEnvelope
+from standup.model.joints import JOINTS
 from standup.model.route import Route
 from standup.optimal.constraints import CONSTRAINTS
 from standup.optimal.problem import SPLINE_DEGREE
@@ -24,17 +25,16 @@ def route_usage(route: Route, model, config: Config, efficiency: float | None = 
 def summarize(result: OptimalResult, model, stock_tau, config: Config | None = None, **extra) -> dict:
     """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid;
     with ``config``, also the route's torque-speed usage (as sent, at the configured efficiency and at 1)."""
-    joints = ("ankle", "knee", "hip")
     problem, traj = result.problem, result.trajectory
 
     def per_joint(values):
-        d = {j: float(v) for j, v in zip(joints, values)}
+        d = {j: float(v) for j, v in zip(JOINTS, values)}
         d["total"] = float(np.sum(values))
         return d
 
     if config is not None:
         def peak(usage):
-            d = {j: float(v) for j, v in zip(joints, usage.max(axis=0))}
+            d = {j: float(v) for j, v in zip(JOINTS, usage.max(axis=0))}
             d["total"] = float(usage.max())  # the worst joint (a usage does not add up)
             return d
 
