@@ -23,7 +23,8 @@ def _metrics() -> dict:
 
 def test_the_recorded_run_used_the_default_grid_and_its_winner_is_inside_it_on_every_axis():
     grid = tomllib.loads((RUN / "config.toml").read_text())["calibration"]["grid"]
-    assert grid == load_config()["calibration"]["grid"]  # the docs show the default protocol
+    default = load_config().calibration.grid
+    assert {n: list(grid[n]) for n in PARAMETERS} == {n: list(getattr(default, n)) for n in PARAMETERS}  # default protocol
     winner = _metrics()["protocol"]["best_params"]
     for name in PARAMETERS:
         values = sorted(grid[name])

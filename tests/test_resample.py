@@ -50,10 +50,10 @@ def test_routine_starts_at_crouch_ends_at_stand_even_when_the_route_stops_short(
     np.testing.assert_allclose(v[0], 0.0, atol=0.05)
     np.testing.assert_allclose(v[-1], 0.0, atol=0.05)
     # the end error is blended in over the last fade_s only: before it, the routine is the route
-    fade = config["resample"]["fade_s"]
-    before = out.t <= 4.0 - fade - 4 * config["resample"]["smoothing_s"]
-    plain = resample_route(src, crouch, short, 4.0, 0.01, fade, config["resample"]["smoothing_s"],
-                           timing=config["resample"]["timing"])
+    fade = config.resample.fade_s
+    before = out.t <= 4.0 - fade - 4 * config.resample.smoothing_s
+    plain = resample_route(src, crouch, short, 4.0, 0.01, fade, config.resample.smoothing_s,
+                           timing=config.resample.timing)
     np.testing.assert_allclose(out.q[before], plain.q[before], atol=1e-12)
 
 
@@ -69,15 +69,15 @@ def test_a_route_that_stops_abruptly_near_the_knee_limit_is_not_overshot(model):
     src = Route(t, crouch + s[:, None] * (end - crouch))
     config = load_config()
     out = route_4s(src, model, config)
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     assert np.all(out.q >= lo) and np.all(out.q <= hi)
     knee = out.q[:, 1]
     assert knee.min() >= stand[1] - 1e-12
     assert np.all(np.diff(knee) <= 1e-12)            # the knee only extends
     assert np.all(np.diff(out.q[:, 0]) >= -1e-12)    # the ankle only rises (Crouch -1.18 -> Stand 0.09)
     # while the route holds still, so does the routine (until the end fade begins)
-    stretch = 4.0 / 1.5 if config["resample"]["timing"] == "stretch" else 1.0
-    hold = (out.t > 1.25 * stretch + 0.4) & (out.t < 4.0 - config["resample"]["fade_s"])
+    stretch = 4.0 / 1.5 if config.resample.timing == "stretch" else 1.0
+    hold = (out.t > 1.25 * stretch + 0.4) & (out.t < 4.0 - config.resample.fade_s)
     np.testing.assert_allclose(out.q[hold, 1], -0.01, atol=1e-9)
 
 
@@ -101,7 +101,7 @@ def test_hold_plays_the_route_at_its_learned_speed_and_holds_its_end(model):
 def test_samples_beyond_the_check_range_are_brought_inside(model):
     crouch, stand = model.posture("crouch"), model.posture("stand")
     config = load_config()
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     t = np.arange(41) * 0.05
     path = crouch + minimum_jerk(t / t[-1])[:, None] * (stand - crouch)
     path[30:36, 1] = lo[1] - 0.005  # dips 5 mrad below the knee's allowed range

@@ -60,7 +60,7 @@ def test_readme_simulate_prose_is_the_result_files():
             "target)") in flat and e["lost_energy"]["diff_pct"] > 5
     assert f"Eq. 6 {lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {lag['lost_energy']['diff_pct']:+.1f} %" in flat
     config = load_config()  # the joints' lag 2 zeta w (Eq. 2's low-frequency delay), from [motor]
-    lags_ms = [2e3 * config["motor"][j]["zeta"] * config["motor"][j]["omega_s"] for j in ("ankle", "knee", "hip")]
+    lags_ms = [2e3 * getattr(config.motor, j).zeta * getattr(config.motor, j).omega_s for j in ("ankle", "knee", "hip")]
     assert f"lag of {min(lags_ms):.0f}-{max(lags_ms):.0f} ms" in flat
     knee = _summary("optimal_without_envelope")["servo"]["min_torque_limit_nm"]["knee"]
     assert f"about {knee:.0f} N m left" in readme

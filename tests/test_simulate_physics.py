@@ -98,7 +98,7 @@ def test_the_robot_model_carries_the_urdf_masses_inertias_and_gravity_exactly():
     model = SagittalModel()
     config = load_config()
     cm = build_contact_model(model, config)
-    rotor = config["simulate"]["rotor_inertia_kg_m2"] * np.eye(3)  # the drives' inertia, MuJoCo's armature
+    rotor = config.simulate.rotor_inertia_kg_m2 * np.eye(3)  # the drives' inertia, MuJoCo's armature
     data = mujoco.MjData(cm.model)
     rng = np.random.default_rng(0)
     for _ in range(5):
@@ -156,11 +156,11 @@ def test_the_motor_response_the_servos_track_is_eq2_held_over_each_servo_period(
     t = np.linspace(0.0, 0.5, 51)
     route = Route(t, np.column_stack([np.sin(3 * t), t**2, -t]))
     response = motor_response(route, config)
-    period = config["simulate"]["servo_period_s"]
+    period = config.simulate.servo_period_s
     assert np.allclose(np.diff(response.t), period) and response.t[-1] == pytest.approx(route.duration_s)
     commands = commands_at(route, response.t)
     for k, joint in enumerate(("ankle", "knee", "hip")):
-        w, zeta = config["motor"][joint]["omega_s"], config["motor"][joint]["zeta"]
+        w, zeta = getattr(config.motor, joint).omega_s, getattr(config.motor, joint).zeta
         a = np.array([[0.0, 1.0], [-1 / w**2, -2 * zeta / w]])  # G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1)
         ad, bd, cd, dd, _ = cont2discrete((a, np.array([[0.0], [1 / w**2]]), np.array([[1.0, 0.0]]), [[0.0]]),
                                           period, method="zoh")

@@ -51,9 +51,9 @@ def _solve(model, config, objective, envelope=True):
     from standup.optimal.problem import StandUpProblem
     from standup.optimal.solve import solve
 
-    o = config["optimal"]
-    problem = StandUpProblem(model, o["duration_s"], int(round(o["duration_s"] / o["knot_spacing_s"])),
-                             o["sample_dt_s"], o["route_dt_s"])
+    o = config.optimal
+    problem = StandUpProblem(model, o.duration_s, int(round(o.duration_s / o.knot_spacing_s)),
+                             o.sample_dt_s, o.route_dt_s)
     bounds = problem_bounds(model, config)
     if not envelope:
         bounds = dataclasses.replace(bounds, usage_max=math.inf)
@@ -77,10 +77,10 @@ def make(out: Path = HERE) -> dict:
     from standup.model.sagittal import SagittalModel
 
     model, config = SagittalModel(), load_config()
-    results = {"config": {"gear_efficiency": config["electrical"]["gear_efficiency"],
-                          "headroom": config["optimal"]["headroom"],
-                          "zmp_headroom_m": config["optimal"]["zmp_headroom_m"],
-                          "knot_spacing_s": config["optimal"]["knot_spacing_s"]}, "routes": {}}
+    results = {"config": {"gear_efficiency": config.electrical.gear_efficiency,
+                          "headroom": config.optimal.headroom,
+                          "zmp_headroom_m": config.optimal.zmp_headroom_m,
+                          "knot_spacing_s": config.optimal.knot_spacing_s}, "routes": {}}
     for name, route in stock_reconstructions(model, config).items():
         results["routes"][f"stock_{name}"] = _route_entry(model, config, route)
     for name, objective, envelope in (("optimal_lost_energy", "lost-energy", True),

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.files import atomic_write_bytes, atomic_write_json, atomic_write_text
 from standup.model.joints import JOINTS
 
@@ -43,7 +44,7 @@ def relative_path(path, out_dir) -> str:
         return p.name
 
 
-def summary_dict(model, route_path, record, verdict, agreement: dict, config: dict, out_dir=None) -> dict:
+def summary_dict(model, route_path, record, verdict, agreement: dict, config: Config, out_dir=None) -> dict:
     """summary.json: the verdict and its measures, the agreement with our model, and how the run was
     set up (file paths relative to ``out_dir``, the folder summary.json is written to)."""
     return {
@@ -60,11 +61,11 @@ def summary_dict(model, route_path, record, verdict, agreement: dict, config: di
                   "saturated_share": _per_joint(np.mean(np.abs(record.tau) >= record.limit * (1 - 1e-9), axis=0)),
                   "min_torque_limit_nm": _per_joint(record.limit.min(axis=0))},
         "engine": _engine(),
-        "simulate": dict(config["simulate"]),
+        "simulate": config.simulate.as_dict(),
     }
 
 
-def _rotor_source(model, config: dict) -> str:
+def _rotor_source(model, config: Config) -> str:
     from standup.contact.model import rotor_inertia
 
     return rotor_inertia(model, config)[1]
@@ -129,12 +130,12 @@ def write_figure(path: Path, model, record, verdict, evaluation, zmp_sim, lift_t
 
 
 def write_outputs(out: Path, model, route_path, record, verdict, agreement: dict, evaluation, zmp_sim,
-                  config: dict) -> dict:
+                  config: Config) -> dict:
     """Write simulation.csv, summary.json and the figure into ``out``; returns the summary."""
-    sim = config["simulate"]
-    stride = int(round(sim["record_dt_s"] / sim["servo_period_s"]))
+    sim = config.simulate
+    stride = int(round(sim.record_dt_s / sim.servo_period_s))
     atomic_write_text(out / "simulation.csv", simulation_csv_text(record, stride))
     summary = summary_dict(model, route_path, record, verdict, agreement, config, out)
     atomic_write_json(out / "summary.json", summary)
-    write_figure(out / FIGURE, model, record, verdict, evaluation, zmp_sim, sim["lift_threshold_m"])
+    write_figure(out / FIGURE, model, record, verdict, evaluation, zmp_sim, sim.lift_threshold_m)
     return summary

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from standup.config.sections import Config, Reduce
 from standup.humanoids.drives import rotor_inertia as drive_rotor_inertia
 from standup.humanoids.mapping import SIDES, LegMapping, PostureFile
 from standup.io.exceptions import InputError
@@ -273,9 +274,9 @@ class ReferencePose:
         return self.full.urdf_path
 
 
-def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, config: dict) -> ReducedRobot:
+def reduce_humanoid(full: FullRobot, mapping: LegMapping, posture: PostureFile, config: Config) -> ReducedRobot:
     """Lump the full robot into foot, shank, thigh and trunk (both legs merged) at the reference posture."""
-    cfg = config["reduce"]
+    cfg = config.reduce
     pose = pose_at_reference(full, mapping, posture)
     signs = joint_signs(pose, cfg)
     points = joint_points(pose, cfg)
@@ -312,7 +313,7 @@ def pose_at_reference(full: FullRobot, mapping: LegMapping, posture: PostureFile
     return ReferencePose(full, mapping, q_ref, ref_values, data, ids, FORWARD_ROTATION[mapping.forward])
 
 
-def joint_signs(pose: ReferencePose, cfg: dict) -> dict[str, dict[str, int]]:
+def joint_signs(pose: ReferencePose, cfg: Reduce) -> dict[str, dict[str, int]]:
     """side -> sagittal joint -> +1/-1: each mapped joint must be a revolute joint about the lateral (pitch)
     axis (within ``[reduce] axis_tolerance_rad``); its sign is that axis' direction, checked against the mapping's."""
     model, data, ids, mapping, rot_b, src = pose.model, pose.data, pose.ids, pose.mapping, pose.rot_b, pose.src
@@ -327,7 +328,7 @@ def joint_signs(pose: ReferencePose, cfg: dict) -> dict[str, dict[str, int]]:
             if np.linalg.norm(local[:3]) > 1e-12 or np.linalg.norm(local[3:]) < 0.5:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) is not revolute")
             axis_b = rot_b.T @ (data.oMi[jid].rotation @ local[3:])
-            if np.hypot(axis_b[0], axis_b[2]) > cfg["axis_tolerance_rad"]:
+            if np.hypot(axis_b[0], axis_b[2]) > cfg.axis_tolerance_rad:
                 raise InputError(src, f"mapped joint '{name}' ({side} {key}) turns about {np.round(axis_b, 4).tolist()} "
                                       "at the reference posture, not about the lateral (pitch) axis")
             derived = 1 if axis_b[1] > 0 else -1
@@ -339,7 +340,7 @@ def joint_signs(pose: ReferencePose, cfg: dict) -> dict[str, dict[str, int]]:
     return signs
 
 
-def joint_points(pose: ReferencePose, cfg: dict) -> dict[str, np.ndarray]:
+def joint_points(pose: ReferencePose, cfg: Reduce) -> dict[str, np.ndarray]:
     """Sagittal joint -> (3,) m, its point in the body frame (y = 0), the mean of the two legs, which must
     agree in the sagittal plane within ``[reduce] symmetry_tolerance_m``."""
     data, ids, mapping, rot_b = pose.data, pose.ids, pose.mapping, pose.rot_b
@@ -347,7 +348,7 @@ def joint_points(pose: ReferencePose, cfg: dict) -> dict[str, np.ndarray]:
     for key in JOINTS:
         p = {side: rot_b.T @ data.oMi[ids[side][key]].translation for side in SIDES}
         gap = np.abs(p["left"][[0, 2]] - p["right"][[0, 2]]).max()
-        if gap > cfg["symmetry_tolerance_m"]:
+        if gap > cfg.symmetry_tolerance_m:
             raise InputError(pose.src, f"left and right {key} joints ('{mapping.legs['left'][key].name}', "
                                        f"'{mapping.legs['right'][key].name}') differ by {gap:.3g} m in the sagittal "
                                        "plane")
@@ -423,7 +424,7 @@ def lumped_segments(pose: ReferencePose, sides_sets: dict, trunk_set: set[int], 
 
 
 def add_viewer_boxes(pose: ReferencePose, segments: list[Segment], sides_sets: dict, trunk_set: set[int],
-                     points: dict, heel: float, toe: float, cfg: dict) -> None:
+                     points: dict, heel: float, toe: float, cfg: Reduce) -> None:
     """Give each segment its viewer boxes (m, in its frame): the bounds of its geometry per leg, else a thin
     box along its joints (``[reduce] fallback_half_width_m``); the feet span the sole from heel to toe."""
     data, ids, rot_b = pose.data, pose.ids, pose.rot_b
@@ -438,7 +439,7 @@ def add_viewer_boxes(pose: ReferencePose, segments: list[Segment], sides_sets: d
                 lo, hi = p.min(axis=0), p.max(axis=0)
             else:
                 lateral = 0.0 if key == "trunk" else float((rot_b.T @ data.oMi[ids[key.rsplit('_', 1)[1]]['ankle']].translation)[1])
-                lo, hi = _fallback_box(seg, points, lateral, cfg["fallback_half_width_m"])
+                lo, hi = _fallback_box(seg, points, lateral, cfg.fallback_half_width_m)
             if seg.name == "foot":
                 lo[0], hi[0], lo[2] = heel, toe, 0.0
             seg.boxes.append((0.5 * (lo + hi), np.maximum(hi - lo, 1e-4)))

@@ -9,6 +9,7 @@ from scipy.interpolate import PchipInterpolator
 from scipy.optimize import least_squares
 from scipy.signal import lfilter
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.joints import JOINTS
 from standup.model.motor import JointMotor
@@ -60,20 +61,20 @@ class JointFit:
 class _Problem:
     """The data of one joint prepared for simulation at log times."""
 
-    def __init__(self, t, command, measured, config: dict):
-        c = config["identify"]
+    def __init__(self, t, command, measured, config: Config):
+        c = config.identify
         steps = np.diff(t)
         median = float(np.median(steps))
-        h = median / c["substeps"]
+        h = median / c.substeps
         self.t_fine = np.arange(t[0], t[-1] + 0.5 * h, h)
         self.u_fine = PchipInterpolator(t, command)(np.minimum(self.t_fine, t[-1]))
         self.t, self.y = t, measured
         self.y0 = float(measured[0])
         # The command inside a gap is unknown: leave the samples while the model forgets it out of the fit.
-        gap_ends = t[1:][steps > c["gap_factor"] * median]
+        gap_ends = t[1:][steps > c.gap_factor * median]
         self.used = np.ones(len(t), bool)
         for end in gap_ends:
-            self.used &= ~((t >= end) & (t < end + c["gap_settle_s"]))
+            self.used &= ~((t >= end) & (t < end + c.gap_settle_s))
         self.gaps = len(gap_ends)
 
     def predict(self, omega_s, zeta) -> np.ndarray:
@@ -84,7 +85,7 @@ class _Problem:
         return (self.predict(np.exp(p[0]), np.exp(p[1])) - self.y)[self.used]
 
 
-def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
+def fit_joint(joint: str, t, command, measured, config: Config) -> JointFit:
     """Identify (w in s, zeta) of one joint from commanded and measured angles (rad) at times ``t`` (s).
 
     Method: output-error prediction-error minimisation (PEM with an output-error noise model, Ljung
@@ -98,16 +99,16 @@ def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
     After a gap in the log (a step longer than ``gap_factor`` x the median) the command is unknown,
     so the samples within ``gap_settle_s`` after it, while the model forgets it, are not fitted.
     """
-    c = config["identify"]
+    c = config.identify
     t, command, measured = (np.asarray(a, float) for a in (t, command, measured))
     prob = _Problem(t, command, measured, config)
-    lo = np.log([c["omega_min_s"], c["zeta_min"]])
-    hi = np.log([c["omega_max_s"], c["zeta_max"]])
-    grid_w = np.linspace(lo[0], hi[0], c["grid_points"])
-    grid_z = np.linspace(lo[1], hi[1], c["grid_points"])
+    lo = np.log([c.omega_min_s, c.zeta_min])
+    hi = np.log([c.omega_max_s, c.zeta_max])
+    grid_w = np.linspace(lo[0], hi[0], c.grid_points)
+    grid_z = np.linspace(lo[1], hi[1], c.grid_points)
     best = min(((float(np.sum(prob.residual((a, b)) ** 2)), a, b) for a in grid_w for b in grid_z))
     sol = least_squares(prob.residual, x0=[best[1], best[2]], bounds=(lo, hi), x_scale=1.0,
-                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=c["max_evaluations"])
+                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=c.max_evaluations)
     r = sol.fun
     n = len(r)
     dof = max(n - 2, 1)
@@ -124,13 +125,13 @@ def fit_joint(joint: str, t, command, measured, config: dict) -> JointFit:
                     fit, float(rel[0]), float(rel[1]), n, prob.gaps, int(len(t) - n))
 
 
-def simulated_response(fit: JointFit, t, command, measured, config: dict) -> np.ndarray:
+def simulated_response(fit: JointFit, t, command, measured, config: Config) -> np.ndarray:
     """The identified model's simulated angles (rad) at ``t`` for the logged command (to plot a fit)."""
     prob = _Problem(np.asarray(t, float), np.asarray(command, float), np.asarray(measured, float), config)
     return prob.predict(fit.omega_s, fit.zeta)
 
 
-def identify_log(log, config: dict, progress=None) -> list[JointFit]:
+def identify_log(log, config: Config, progress=None) -> list[JointFit]:
     """Fit every planar joint's motor from a sensor log (``standup.nao.sensor_log.SensorLog``) that has
     commands: NAO's AnklePitch, KneePitch and HipPitch, command and position averaged over both legs."""
     command = log.command()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.model.envelope import TorqueSpeedEnvelope
 from standup.model.joints import JOINTS
 from standup.model.route import Route
@@ -12,7 +13,7 @@ from standup.optimal.problem import SPLINE_DEGREE
 from standup.optimal.solve import OptimalResult
 
 
-def route_usage(route: Route, model, config: dict, efficiency: float | None = None) -> np.ndarray:
+def route_usage(route: Route, model, config: Config, efficiency: float | None = None) -> np.ndarray:
     """(N, 3) torque-speed usage of a route as sent (its samples' exact derivatives, RNEA torques)."""
     from standup.evaluate.differentiate import spline_derivatives
 
@@ -21,7 +22,7 @@ def route_usage(route: Route, model, config: dict, efficiency: float | None = No
     return TorqueSpeedEnvelope.from_config(config, efficiency).usage(tau, qd)
 
 
-def summarize(result: OptimalResult, model, stock_tau, config: dict | None = None, **extra) -> dict:
+def summarize(result: OptimalResult, model, stock_tau, config: Config | None = None, **extra) -> dict:
     """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid;
     with ``config``, also the route's torque-speed usage (as sent, at the configured efficiency and at 1)."""
     problem, traj = result.problem, result.trajectory

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.io.files import atomic_write_json, atomic_write_text, csv_text
 from standup.model.route import write_route_csv
 from standup.protocol.compare_learners import LEARNERS, get_learner
@@ -32,14 +33,14 @@ class CompareResult:
     runs: list[dict]
 
 
-def make_env_factory(model, config: dict):
+def make_env_factory(model, config: Config):
     """A function that builds the shared task: the stand-up environment on ``model`` and ``config``."""
     from standup.sim.env import NaoStandUpEnv
 
     return lambda: NaoStandUpEnv(config=config, model=model)
 
 
-def evaluate_route(route, model, config: dict, stock_metrics: dict, label: str):
+def evaluate_route(route, model, config: Config, stock_metrics: dict, label: str):
     """(4 s routine, its metrics, savings against the stock routine, check report) of a control-rate route."""
     from standup.evaluate.checks import check_route
     from standup.evaluate.energy import (
@@ -85,7 +86,7 @@ def summarize_runs(records: list[dict], confidence: float) -> dict:
     }
 
 
-def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: list[str]) -> dict | None:
+def optimum_row(model, config: Config, stock_metrics: dict, out_dir: Path, notes: list[str]) -> dict | None:
     """The energy optimum evaluated like a learned routine (None, with a note, if it cannot be solved)."""
     from standup.evaluate.checks import check_route
     from standup.evaluate.energy import (
@@ -98,7 +99,7 @@ def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: 
 
     start = time.perf_counter()
     try:
-        route = solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"])
+        route = solve_optimal_route(model, config, config.evaluation.routine_duration_s)
     except (CheckFailed, InputError) as exc:
         notes.append(f"no optimum row: {exc}")
         return None
@@ -112,10 +113,10 @@ def optimum_row(model, config: dict, stock_metrics: dict, out_dir: Path, notes: 
             "electrical_saving_pct": saving["total"]["electrical_power_w"],
             "lost_energy_saving_pct": saving["total"]["lost_energy"],
             "electrical_power_w": metrics["total"]["electrical_power_w"], "lost_energy": metrics["total"]["lost_energy"],
-            "wall_s": wall, "objective": config["optimal"]["objective"], "dir": "optimum"}
+            "wall_s": wall, "objective": config.optimal.objective, "dir": "optimum"}
 
 
-def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: str | Path,
+def run_compare(model, config: Config, learners: list[str], seeds: int, out_dir: str | Path,
                 budget_steps: int | None = None, progress=None) -> CompareResult:
     """Train every learner on every seed 0..seeds-1 for the same budget, evaluate and check each route,
     and write table.{json,csv,md}, runs.{json,csv}, config.toml and runs/<learner>-seed<k>/ under ``out_dir``.
@@ -139,12 +140,8 @@ def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: s
 
         raise InputError("--seeds", f"must be >= 1, not {seeds}")
     specs = [get_learner(name) for name in learners]
-    budget = int(config["compare"]["budget_steps"] if budget_steps is None else budget_steps)
-    confidence = float(config["compare"]["confidence"])
-    if not 0.0 < confidence < 1.0:
-        from standup.io.exceptions import InputError
-
-        raise InputError("config [compare]", f"confidence must lie in (0, 1), not {confidence}")
+    budget = int(config.compare.budget_steps if budget_steps is None else budget_steps)
+    confidence = float(config.compare.confidence)
     out = Path(out_dir)
     started, cpu_started = time.perf_counter(), time.process_time()
     load_start = os.getloadavg()
@@ -176,7 +173,7 @@ def run_compare(model, config: dict, learners: list[str], seeds: int, out_dir: s
     table = {
         "budget_steps": budget, "budget_definition": BUDGET_DEFINITION, "seeds": list(range(seeds)),
         "confidence": confidence, "interval_definition": INTERVAL_DEFINITION, "saving_definition": SAVING_DEFINITION,
-        "control_dt_s": config["sim"]["control_dt_s"], "routine_duration_s": config["resample"]["duration_s"],
+        "control_dt_s": config.sim.control_dt_s, "routine_duration_s": config.resample.duration_s,
         "stock": {"electrical_power_w": stock_metrics["total"]["electrical_power_w"],
                   "lost_energy": stock_metrics["total"]["lost_energy"]},
         "learners": {spec.name: {**summarize_runs([r for r in records if r["learner"] == spec.name], confidence),
