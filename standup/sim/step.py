@@ -138,9 +138,9 @@ TORQUE_AVERAGES = declared_setting("reward.torque_average").choices
 def routine_steps(config: dict) -> float:
     """Control steps of the routine Eq. 5's average torque covers: ``[resample] duration_s`` / ``[sim]
     control_dt_s`` for ``[reward] torque_average = "routine"``, 0 (the episode's own steps) for "episode"."""
-    if config["reward"]["torque_average"] != "routine":
+    if config.reward.torque_average != "routine":
         return 0.0
-    return float(max(1, int(round(config["resample"]["duration_s"] / config["sim"]["control_dt_s"]))))
+    return float(max(1, int(round(config.resample.duration_s / config.sim.control_dt_s))))
 
 
 def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
