@@ -1,22 +1,32 @@
-"""Write the README's result blocks from docs/reproduce_nao/metrics.json (``--check``: only compare).
+"""Write every generated results block of the README and the documentation pages from the result files.
 
-Every number the README quotes about the default `standup reproduce` run is generated here from that
-run's own metrics.json, between the markers ``<!-- results:NAME begin -->`` and
-``<!-- results:NAME end -->``; tests/test_readme_reproduce_results.py fails when a block is stale.
+Every number the README and the results pages (docs/results/*.md, docs/files.md) quote about a run is
+generated here from that run's own files under docs/*_nao/, between markers ``<!-- results:NAME begin -->``
+and ``<!-- results:NAME end -->`` (the limits and checks lists: ``<!-- NAME:begin -->`` .. ``<!-- NAME:end -->``);
+the tests (tests/test_readme_reproduce_results.py, test_results_pages.py, ...) fail when a block is stale.
 
-    .venv/bin/python docs/results_block.py           # rewrite the blocks in README.md
-    .venv/bin/python docs/results_block.py --check   # exit 1 when README.md differs
+    .venv/bin/python docs/results_block.py           # rewrite the blocks in every page
+    .venv/bin/python docs/results_block.py --check   # exit 1 when a page differs
+
+This is the one way numbers get into those pages: after a new run, copy its files into docs/*_nao/
+(docs/reproduce_nao/update.sh does it for reproduce) and run this script.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-METRICS = ROOT / "docs" / "reproduce_nao" / "metrics.json"
+DOCS = ROOT / "docs"
+METRICS = DOCS / "reproduce_nao" / "metrics.json"
+COMPARE_TABLE = DOCS / "compare_nao" / "table.md"
+OPTIMAL_RESULTS = DOCS / "optimal_nao" / "results.json"
+SIMULATE_DIR = DOCS / "simulate_nao"
+SIMULATE_RUNS = ("stock", "learned", "optimal", "optimal_without_envelope", "lean_forward")
 README = ROOT / "README.md"
 JOINTS = ("ankle", "knee", "hip")
 
@@ -110,29 +120,168 @@ def table(m: dict) -> str:
     return "\n".join(lines)
 
 
-BLOCKS = {"headline": headline, "table": table}
+def _summary(name: str) -> dict:
+    return json.loads((SIMULATE_DIR / name / "summary.json").read_text())
 
 
-def render(readme: str, metrics: dict) -> str:
-    """``readme`` with every block replaced by its text generated from ``metrics``."""
-    for name, make in BLOCKS.items():
-        pattern = re.compile(rf"(<!-- results:{name} begin -->\n).*?(<!-- results:{name} end -->)", re.S)
-        if not pattern.search(readme):
-            raise SystemExit(f"{README}: no block 'results:{name}'")
-        readme = pattern.sub(lambda mo: mo.group(1) + make(metrics) + "\n" + mo.group(2), readme)
-    return readme
+def simulate_row(name: str, summary: dict) -> str:
+    """One row of the MuJoCo table, from a run's summary.json."""
+    a = summary["agreement"]
+    e = a["energy"]["total"]
+    cop = a["cop_vs_zmp"]
+
+    def energy(key):
+        return f"{e[key]['mujoco']:.3f} / {e[key]['evaluate']:.3f} ({e[key]['diff_pct']:+.1f} %)"
+
+    return (f"| `{name}` | {summary['verdict']} | {energy('mean_abs_power_w')} | {energy('lost_energy')} | "
+            f"{cop['max_abs_diff_route_m'] * 1000:.1f} / {cop['rms_diff_route_m'] * 1000:.1f} | "
+            f"{summary['measures']['max_heel_lift_m'] * 1000:.2f} / {summary['measures']['max_toe_lift_m'] * 1000:.2f} |")
+
+
+def simulate_table(_: dict) -> str:
+    """The table of `standup simulate` runs in docs/simulate_nao/."""
+    lines = ["| run | verdict | Eq. 6 (W), MuJoCo / evaluate | Eq. 8, MuJoCo / evaluate | "
+             "CoP - evaluate's ZMP, max / rms (mm) | heel / toe lift (mm) |", "|---|---|---|---|---|---|"]
+    return "\n".join(lines + [simulate_row(name, _summary(name)) for name in SIMULATE_RUNS])
+
+
+def _within(diff_pct: float, target_pct: float) -> str:
+    return f"within the {target_pct:g} % target" if abs(diff_pct) <= target_pct else f"beyond the {target_pct:g} % target"
+
+
+def simulate_findings(_: dict) -> str:
+    """What the MuJoCo runs say, each number and each verdict read from their summary.json."""
+    target = 5.0  # issue 16's agreement target for Eq. 6 and Eq. 8 (%)
+    s, le, op, ow, lf = (_summary(n) for n in SIMULATE_RUNS)
+    se, sc = s["agreement"]["energy"]["total"], s["agreement"]["cop_vs_zmp"]
+    le_e, le_c = le["agreement"]["energy"]["total"], le["agreement"]["cop_vs_zmp"]
+    op_e = op["agreement"]["energy"]["total"]
+    knee = ow["servo"]["min_torque_limit_nm"]["knee"]
+    worst = lambda e: max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"]))  # noqa: E731
+    return "\n".join([
+        f"- `stock` {s['verdict']}: Eq. 6 and Eq. 8 of the two engines differ by at most {worst(se):.1f} % "
+        f"({_within(worst(se), target)}); the centre of pressure stays within {sc['max_abs_diff_route_m'] * 1000:.1f} mm "
+        "of `evaluate`'s ZMP all along.",
+        f"- `learned` (the 4 s routine of `standup reproduce`) {le['verdict']}: Eq. 6 from MuJoCo's torques and speeds "
+        f"differs from `evaluate`'s by {le_e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by {le_e['lost_energy']['diff_pct']:+.1f} %, "
+        f"{_within(worst(le_e), target)}. Its centre of pressure stays within {le_c['rms_diff_route_m'] * 1000:.1f} mm rms "
+        f"of `evaluate`'s ZMP (at most {le_c['max_abs_diff_route_m'] * 1000:.1f} mm), and within "
+        f"{le_c['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP of the motion MuJoCo made "
+        "(`agreement.cop_vs_zmp`).",
+        f"- `optimal` (the energy optimum within the motors' torque-speed envelope) {op['verdict']}, at Eq. 6 "
+        f"{op_e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {op_e['lost_energy']['diff_pct']:+.1f} % against `evaluate` "
+        "(it rides the envelope by construction, so the motor model's lag leaves the knee short of torque: "
+        "`servo.saturated_share`, `min_torque_limit_nm`).",
+        f"- `optimal_without_envelope` {ow['verdict']}: at the knee's speed the motors have about {knee:.0f} N m left "
+        "(`servo.min_torque_limit_nm`), so the envelope is a real limit.",
+        f"- `lean_forward` (the stock routine with the trunk thrown forward; `standup check` rejects it: its ZMP leaves "
+        f"the sole) {lf['verdict']} in MuJoCo (heel lift {lf['measures']['max_heel_lift_m'] * 1000:.1f} mm).",
+    ])
+
+
+def compare_table(_: dict) -> str:
+    """docs/compare_nao/table.md as `standup compare` wrote it."""
+    return COMPARE_TABLE.read_text().rstrip("\n")
+
+
+def compare_findings(_: dict) -> str:
+    """Each learner's counts from docs/compare_nao/table.json."""
+    table = json.loads((DOCS / "compare_nao" / "table.json").read_text())
+    lines = []
+    for name, row in table["learners"].items():
+        el, le = row["electrical_saving_pct"], row["lost_energy_saving_pct"]
+        saving = ("" if el["mean"] is None else
+                  f"; the runs that stood saved {el['mean']:.1f} % electrical power and {le['mean']:.1f} % lost energy "
+                  f"on average (n = {el['n']})")
+        lines.append(f"- `{name}`: {row['stood']} of {row['runs']} runs stood, {row['stood_and_passed']} stood and passed "
+                     f"`standup check` once retimed to 4 s{saving}; {row['training_episodes_stood']} of "
+                     f"{row['training_episodes']} training episodes stood.")
+    return "\n".join(lines)
+
+
+def _optimal_module():
+    spec = importlib.util.spec_from_file_location("make_results", DOCS / "optimal_nao" / "make_results.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def optimum_tables(_: dict) -> str:
+    """The optimum against the stock reconstructions, from docs/optimal_nao/results.json."""
+    return _optimal_module().markdown_tables(json.loads(OPTIMAL_RESULTS.read_text())).rstrip("\n")
+
+
+def _limits_doc():
+    try:
+        return __import__("standup.evaluate.limits_doc", fromlist=["x"])
+    except ModuleNotFoundError:
+        return __import__("standup.limits_doc", fromlist=["x"])
+
+
+BLOCKS = {"headline": headline, "table": table, "compare": compare_table, "compare-findings": compare_findings,
+          "simulate": simulate_table, "simulate-findings": simulate_findings, "optimum": optimum_tables}
+
+#: Each page and the blocks it holds (every block must be there exactly once).
+PAGES = {
+    README: ("headline", "table"),
+    DOCS / "results" / "reproduce.md": ("headline", "table"),
+    DOCS / "results" / "compare.md": ("compare", "compare-findings"),
+    DOCS / "results" / "simulate.md": ("simulate", "simulate-findings"),
+    DOCS / "results" / "optimum.md": ("optimum",),
+}
+
+#: Lists generated from the configuration and the checks (standup's limits_doc), not from a run.
+CONFIG_PAGES = {DOCS / "files.md": ("limits", "checks")}
+
+
+def _replace(text: str, begin: str, end: str, content: str, where: Path) -> str:
+    pattern = re.compile(rf"({re.escape(begin)}\n).*?({re.escape(end)})", re.S)
+    if len(pattern.findall(text)) != 1:
+        raise SystemExit(f"{where}: needs exactly one block {begin!r} .. {end!r}")
+    return pattern.sub(lambda mo: mo.group(1) + content + "\n" + mo.group(2), text)
+
+
+def render(text: str, metrics: dict, names=("headline", "table"), where: Path = README) -> str:
+    """``text`` with each named block replaced by its text generated from the result files."""
+    for name in names:
+        text = _replace(text, f"<!-- results:{name} begin -->", f"<!-- results:{name} end -->",
+                        BLOCKS[name](metrics), where)
+    return text
+
+
+def render_config_lists(text: str, names=("limits", "checks"), where: Path = DOCS / "files.md") -> str:
+    """``text`` with the declared-limits table and the list of checks generated."""
+    doc = _limits_doc()
+    make = {"limits": doc.limits_markdown, "checks": doc.checks_markdown}
+    for name in names:
+        text = _replace(text, f"<!-- {name}:begin -->", f"<!-- {name}:end -->", make[name](), where)
+    return text
+
+
+def rendered_pages() -> dict[Path, tuple[str, str]]:
+    """``{page: (as committed, as generated)}`` for every page with generated blocks."""
+    metrics = json.loads(METRICS.read_text())
+    out = {}
+    for page, names in PAGES.items():
+        old = page.read_text()
+        out[page] = (old, render(old, metrics, names, page))
+    for page, names in CONFIG_PAGES.items():
+        old = page.read_text()
+        out[page] = (old, render_config_lists(old, names, page))
+    return out
 
 
 def main(argv: list[str]) -> int:
-    metrics = json.loads(METRICS.read_text())
-    old = README.read_text()
-    new = render(old, metrics)
-    if "--check" in argv:
+    stale = []
+    for page, (old, new) in rendered_pages().items():
         if new != old:
-            print(f"{README}: the results blocks differ from {METRICS}; run docs/results_block.py", file=sys.stderr)
-            return 1
-        return 0
-    README.write_text(new)
+            stale.append(page)
+            if "--check" not in argv:
+                page.write_text(new)
+    if "--check" in argv and stale:
+        for page in stale:
+            print(f"{page}: generated blocks differ from the result files; run docs/results_block.py", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -230,7 +230,7 @@ def test_reproduced_nao_routine_and_stock_routine_under_exact_derivatives(model,
 
     stock = check_route(stock_routine(model), model, config)
     assert stock.passed
-    # the numbers the README quotes
+    # the numbers docs/robot.md quotes
     assert stock["velocity"].worst == pytest.approx(1.03, abs=0.005) and stock["velocity"].joint == "knee"
     assert stock["effort"].worst == pytest.approx(2.99, abs=0.005) and stock["effort"].joint == "knee"
     assert stock["zmp"].worst == pytest.approx(0.0277, abs=5e-5)
@@ -246,7 +246,7 @@ def test_reproduced_nao_routine_and_stock_routine_under_exact_derivatives(model,
     assert model.zmp_margin(-w[4] / w[2]) > config["checks"]["zmp_margin_m"]
 
 
-def test_readme_states_the_declared_limits_and_the_check_list_as_generated():
+def test_the_files_page_states_the_declared_limits_and_the_check_list_as_generated():
     from pathlib import Path
 
     from standup.checks import CHECK_DESCRIPTIONS
@@ -256,7 +256,7 @@ def test_readme_states_the_declared_limits_and_the_check_list_as_generated():
     assert set(CHECK_DESCRIPTIONS) == set(CHECK_NAMES)
     limits = {f"limits.{k}" for k in default_config()["limits"]}
     assert {k for k in LIMIT_MEANINGS if k.startswith("limits.")} == limits
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    page = (Path(__file__).parents[1] / "docs" / "files.md").read_text()
     for block, text in (("limits", limits_markdown()), ("checks", checks_markdown())):
         start, end = f"<!-- {block}:begin -->\n", f"\n<!-- {block}:end -->"
-        assert readme[readme.index(start) + len(start):readme.index(end)] == text, f"regenerate the {block} block"
+        assert page[page.index(start) + len(start):page.index(end)] == text, f"run docs/results_block.py: the {block} block"

@@ -16,8 +16,8 @@ from scipy import stats
 from conftest import REPO
 
 RESULT_DIR = REPO / "docs" / "compare_nao"
-README_BEGIN = "<!-- compare-table:begin (generated from docs/compare_nao/table.md; tests/test_compare.py checks it) -->"
-README_END = "<!-- compare-table:end -->"
+PAGE_BEGIN = "<!-- results:compare begin -->"
+PAGE_END = "<!-- results:compare end -->"
 
 
 # --------------------------------------------------------------------------- intervals
@@ -234,8 +234,8 @@ def test_committed_table_files_are_generated_from_its_json():
     assert (RESULT_DIR / "table.csv").read_text() == table_csv_text(table)
 
 
-def test_readme_quotes_the_committed_table():
-    text = (REPO / "README.md").read_text()
-    block = re.search(re.escape(README_BEGIN) + r"\n(.*?)" + re.escape(README_END), text, re.S)
-    assert block, "the README has no generated comparison block"
+def test_the_results_page_quotes_the_committed_table():
+    text = (REPO / "docs" / "results" / "compare.md").read_text()
+    block = re.search(re.escape(PAGE_BEGIN) + r"\n(.*?)" + re.escape(PAGE_END), text, re.S)
+    assert block, "docs/results/compare.md has no generated comparison block"
     assert block.group(1) == (RESULT_DIR / "table.md").read_text()

@@ -53,13 +53,13 @@ def evaluated(tmp_path_factory):
     return out, drawn, model, config, ts
 
 
-def test_every_figure_the_readme_names_is_written_drawn_and_the_expected_size(evaluated):
+def test_every_figure_the_energy_page_names_is_written_drawn_and_the_expected_size(evaluated):
     out, _, _, _, _ = evaluated
-    readme = (REPO / "README.md").read_text()
-    named = set(re.findall(r"`((?:fig\d|zmp)\w*\.png)`", readme))
+    page = (REPO / "docs" / "energy.md").read_text()
+    named = set(re.findall(r"`((?:fig\d|zmp)\w*\.png)`", page))
     written = {p.name for p in out.glob("*.png")}
-    assert named and named <= written, f"named in the README but not written: {sorted(named - written)}"
-    assert written <= named, f"written but not in the README: {sorted(written - named)}"
+    assert named and named <= written, f"named in docs/energy.md but not written: {sorted(named - written)}"
+    assert written <= named, f"written but not in docs/energy.md: {sorted(written - named)}"
     assert {"fig5_stick_figures.png", "zmp_margin.png"} <= written
     for name in sorted(written):
         assert_drawn_figure(out / name, routines=3)

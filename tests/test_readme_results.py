@@ -1,5 +1,5 @@
-"""The README's numbers about the optimum come from docs/optimal_nao/results.json, and that file is
-what a fresh solve gives."""
+"""The optimum's numbers on docs/results/optimum.md come from docs/optimal_nao/results.json, and that file
+is what a fresh solve gives."""
 
 import importlib.util
 import json
@@ -18,9 +18,9 @@ def make_results():
     return module
 
 
-def test_readme_optimum_tables_are_generated_from_the_results_file():
+def test_optimum_page_tables_are_generated_from_the_results_file():
     tables = make_results().markdown_tables(json.loads(RESULTS.read_text()))
-    assert tables in (REPO / "README.md").read_text()
+    assert tables in (REPO / "docs" / "results" / "optimum.md").read_text()
 
 
 @pytest.mark.slow

@@ -1,0 +1,226 @@
+"""The documentation site (mkdocs.yml, docs/) builds with warnings as errors, its links and images
+resolve, its results pages are the result files' numbers, and its references are generated."""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import json
+import os
+import re
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+RESULTS_PAGES = sorted((DOCS / "results").glob("*.md"))
+
+
+def _load(name: str, path: Path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def generator():
+    return _load("results_block", DOCS / "results_block.py")
+
+
+@pytest.fixture(scope="module")
+def gen_dir():
+    sys.path.insert(0, str(DOCS / "gen"))
+    yield DOCS / "gen"
+    sys.path.remove(str(DOCS / "gen"))
+
+
+def _pages() -> list[Path]:
+    """Every Markdown page of the site (the result folders' own .md files are data, not pages)."""
+    return [p for p in DOCS.rglob("*.md") if not p.relative_to(DOCS).parts[0].endswith("_nao")]
+
+
+@pytest.mark.slow
+def test_the_site_builds_with_warnings_as_errors(tmp_path):
+    """``mkdocs build --strict``: a broken page link, a missing anchor or image, a page left out of the
+    nav, or a docstring mkdocstrings cannot render fails the build."""
+    env = dict(os.environ, NO_MKDOCS_2_WARNING="1")
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
+                          cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
+    assert done.returncode == 0, done.stderr[-4000:]
+    assert "WARNING" not in done.stderr, done.stderr[-4000:]
+    site = tmp_path / "site"
+    for page in ("index.html", "reference/cli/index.html", "reference/config/index.html", "results/reproduce/index.html"):
+        assert (site / page).is_file(), page
+    assert (site / "reproduce_nao" / "fig4_joint_angles.png").is_file()
+    api = list((site / "reference" / "api").rglob("index.html"))
+    assert api and all("doc doc-heading" in p.read_text() or "doc-heading" in p.read_text() for p in api)
+
+
+_LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)(?:\s+\"[^\"]*\")?\)")
+
+
+def _strip_code(text: str) -> str:
+    text = re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
+    text = re.sub(r"^    .*$", "", text, flags=re.M)
+    return re.sub(r"`[^`\n]*`", "", text)
+
+
+@pytest.mark.parametrize("page", [ROOT / "README.md", *_pages()], ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_relative_link_and_image_of_a_page_exists(page):
+    """Links and images that point into the repository name files that exist (the README's too, which
+    mkdocs does not build); an anchor into a page names one of its headings."""
+    text = _strip_code(page.read_text())
+    for target in _LINK.findall(text):
+        if re.match(r"^[a-z]+:", target):
+            continue
+        path, _, anchor = target.partition("#")
+        resolved = (page.parent / path).resolve() if path else page
+        if resolved.parent.is_relative_to(DOCS / "reference") and resolved.name != "index.md":
+            continue  # written at build time (docs/gen/hooks.py): the strict build checks these links
+        assert resolved.exists(), f"{page.name}: {target} does not exist"
+        if anchor and resolved.suffix == ".md":
+            headings = re.findall(r"^#+ (.*)$", _strip_fences(resolved.read_text()), flags=re.M)
+            assert anchor in {_slug(h) for h in headings}, f"{page.name}: no heading for #{anchor} in {resolved.name}"
+
+
+def _strip_fences(text: str) -> str:
+    return re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
+
+
+def _slug(heading: str) -> str:
+    """The anchor Python-Markdown's toc extension gives a heading."""
+    text = re.sub(r"[^\w\s-]", "", heading.replace("`", "")).strip().lower()
+    return re.sub(r"[-\s]+", "-", text)
+
+
+def test_readme_is_short_and_starts_with_the_install_and_test_commands():
+    readme = (ROOT / "README.md").read_text()
+    assert len(readme.splitlines()) <= 200
+    first_block = re.search(r"```bash\n(.*?)```", readme, re.S).group(1).splitlines()
+    assert first_block[0].startswith("./install.sh && .venv/bin/standup reproduce --out ")
+    assert first_block[1].split("#")[0].strip() == ".venv/bin/python -m pytest"
+    ci = (ROOT / ".ci" / "run").read_text().splitlines()
+    assert ".venv/bin/python -m pytest" in ci and "bash install.sh" in ci
+
+
+def test_every_results_page_is_written_from_the_result_files(generator):
+    stale = [str(page) for page, (old, new) in generator.rendered_pages().items() if old != new]
+    assert not stale, f"run docs/results_block.py: {stale}"
+
+
+def test_a_number_changed_in_a_result_file_makes_its_page_stale(generator, monkeypatch):
+    """The check above can fail: each results page differs from a render of slightly different files."""
+    metrics = json.loads(generator.METRICS.read_text())
+    page = DOCS / "results" / "reproduce.md"
+    changed = copy.deepcopy(metrics)
+    changed["saving_pct"]["total"]["electrical_power_w"] += 0.1
+    assert generator.render(page.read_text(), changed, ("headline", "table"), page) != page.read_text()
+
+    real = generator._summary
+
+    def nudged(name):
+        summary = copy.deepcopy(real(name))
+        summary["agreement"]["energy"]["total"]["lost_energy"]["diff_pct"] += 0.1
+        return summary
+
+    monkeypatch.setattr(generator, "_summary", nudged)
+    page = DOCS / "results" / "simulate.md"
+    assert generator.render(page.read_text(), metrics, ("simulate",), page) != page.read_text()
+    assert generator.render(page.read_text(), metrics, ("simulate-findings",), page) != page.read_text()
+    monkeypatch.undo()
+
+    results = json.loads(generator.OPTIMAL_RESULTS.read_text())
+    results["routes"]["optimal_lost_energy"]["evaluate"]["electrical_power_w"] *= 1.01
+    monkeypatch.setattr(generator, "optimum_tables",
+                        lambda _: generator._optimal_module().markdown_tables(results).rstrip("\n"))
+    monkeypatch.setitem(generator.BLOCKS, "optimum", generator.optimum_tables)
+    page = DOCS / "results" / "optimum.md"
+    assert generator.render(page.read_text(), metrics, ("optimum",), page) != page.read_text()
+
+
+#: Numbers a results page may state outside its generated blocks: the paper's names for its equations,
+#: figures and tables, and its protocol (the 4 s routine, best of 50, NAO's 10 ms cycle); no result.
+_NAMES = re.compile(r"\b(?:Eqs?\.|Figs?\.|Tables?) \d+(?:-\d+)?|\b4 s\b|best[- ]of[- ]50|\b10 ms\b|RE-max 24|"
+                    r"1 - headroom|sin\^2")
+
+
+@pytest.mark.parametrize("page", RESULTS_PAGES, ids=lambda p: p.name)
+def test_a_results_page_states_no_number_outside_its_generated_blocks(page):
+    text = re.sub(r"<!-- results:([\w-]+) begin -->.*?<!-- results:\1 end -->", "", page.read_text(), flags=re.S)
+    text = re.sub(r"\]\([^)]*\)", "]", _strip_code(text))
+    stray = [line for line in _NAMES.sub("", text).splitlines() if re.search(r"\d", line)]
+    assert not stray, f"{page.name}: numbers typed by hand: {stray}"
+
+
+def test_no_stale_phrase_of_the_old_readme_survives():
+    stale = ("the learning branch", "fails zmp by 0.6 mm", "379 s", "532 s", "branch `optimal`", "(preview.png)")
+    for page in [ROOT / "README.md", *_pages()]:
+        text = page.read_text()
+        for phrase in stale:
+            if phrase == "(preview.png)" and page.parent == DOCS:
+                continue  # docs/preview.md shows docs/preview.png beside it
+            assert phrase not in text, f"{page.relative_to(ROOT)}: {phrase!r}"
+
+
+def test_cli_reference_has_every_command_and_every_option_of_its_help(gen_dir):
+    from cli_reference import cli_markdown
+
+    from standup.cli import COMMANDS, command_name
+
+    page = cli_markdown()
+    sections = re.split(r"^## ", page, flags=re.M)[1:]
+    by_name = {s.split("`")[1].removeprefix("standup "): s for s in sections}
+    assert list(by_name) == [command_name(m) for m in COMMANDS]
+    for name, section in by_name.items():
+        done = subprocess.run([sys.executable, "-m", "standup", name, "--help"], capture_output=True, text=True,
+                              env=dict(os.environ, COLUMNS="200"), timeout=120)
+        assert done.returncode == 0, done.stderr
+        options = set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", done.stdout)) - {"--help"}
+        missing = {o for o in options if f"`{o}" not in section}
+        assert not missing, f"standup {name}: {sorted(missing)} not in the CLI reference"
+
+
+def test_config_reference_has_every_key_of_the_defaults_with_its_range(gen_dir):
+    from config_reference import config_markdown, defaults_path
+
+    import standup.config as config_module
+
+    page = config_markdown()
+    defaults = tomllib.loads(defaults_path().read_text())
+    ranges = getattr(config_module, "RANGES", {})
+
+    def keys(tree, prefix=""):
+        for k, v in tree.items():
+            if isinstance(v, dict):
+                yield from keys(v, f"{prefix}{k}.")
+            else:
+                yield f"{prefix}{k}"
+
+    sections = {m.group(1): m.group(2) for m in re.finditer(r"^## `\[([\w.]+)\]`\n(.*?)(?=^## |\Z)", page, re.S | re.M)}
+    for dotted in keys(defaults):
+        section, key = dotted.rsplit(".", 1)
+        row = re.search(rf"^\| `{re.escape(key)}` \|.*$", sections[section], re.M)
+        assert row, f"{dotted} is not in the configuration reference"
+        if dotted in ranges:
+            assert f"`{ranges[dotted]}`" in row.group(0), dotted
+
+
+def test_every_module_of_the_package_is_on_an_api_page(gen_dir):
+    from api_pages import api_pages
+
+    package = ROOT / "standup"
+    shown = {line.removeprefix("::: ").strip() for text in api_pages(package).values() for line in text.splitlines()
+             if line.startswith("::: ")}
+    for path in package.rglob("*.py"):
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        if any(p.startswith("_") and p != "__init__" for p in parts) or parts[-1] == "__main__":
+            continue
+        module = ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+        if parts[-1] == "__init__" and len(parts) == 2:
+            continue  # standup/__init__.py: the top level's page lists its modules
+        assert module in shown, f"{module} has no API page"
