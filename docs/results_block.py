@@ -199,6 +199,27 @@ def compare_findings(_: dict) -> str:
     return "\n".join(lines)
 
 
+BENCH = ROOT / "benchmarks" / "results" / "bench_protocol.json"
+
+
+def bench_table(_: dict) -> str:
+    """The protocol benchmark: wall and CPU time of the whole protocol and the 1 -> 2 worker speed-up."""
+    b = json.loads(BENCH.read_text())
+    p, sub, machine = b["protocol"], b["subset"], b["machine"]
+    load = lambda la: f"{la[0]:.1f}"  # noqa: E731  (1-min load average)
+    return "\n".join([
+        "| quantity | value |", "| --- | --- |",
+        f"| whole protocol, {p['runs']} runs ({p['sets']} sets x {p['runs_per_set']} + {p['best_runs']}), "
+        f"{p['workers']} workers | {p['wall_s']:.0f} s wall (calibration {p['calibration_wall_s']:.0f} s, best of "
+        f"{p['best_runs']} {p['best_wall_s']:.0f} s), {p['runs_per_s']:.2f} runs/s |",
+        f"| worker CPU time | {p['worker_cpu_s']:.0f} s, {p['cpu_s_per_run']:.2f} s per run |",
+        f"| subset of {sub['runs']} runs, 1 worker / 2 workers | {sub['wall_s_1_worker']:.1f} s / "
+        f"{sub['wall_s_2_workers']:.1f} s: speed-up {sub['speedup']:.2f} (worker start-up included) |",
+        f"| machine | {machine['cores']} cores, 1-min load average {load(machine['load_average_start'])} at the start, "
+        f"{load(machine['load_average_end'])} at the end |",
+    ])
+
+
 def _optimal_module():
     spec = importlib.util.spec_from_file_location("make_results", DOCS / "optimal_nao" / "make_results.py")
     module = importlib.util.module_from_spec(spec)
@@ -219,7 +240,8 @@ def _limits_doc():
 
 
 BLOCKS = {"headline": headline, "table": table, "compare": compare_table, "compare-findings": compare_findings,
-          "simulate": simulate_table, "simulate-findings": simulate_findings, "optimum": optimum_tables}
+          "simulate": simulate_table, "simulate-findings": simulate_findings, "optimum": optimum_tables,
+          "bench": bench_table}
 
 #: Each page and the blocks it holds (every block must be there exactly once).
 PAGES = {
@@ -228,6 +250,7 @@ PAGES = {
     DOCS / "results" / "compare.md": ("compare", "compare-findings"),
     DOCS / "results" / "simulate.md": ("simulate", "simulate-findings"),
     DOCS / "results" / "optimum.md": ("optimum",),
+    DOCS / "developer.md": ("bench",),
 }
 
 #: Lists generated from the configuration and the checks (standup's limits_doc), not from a run.
