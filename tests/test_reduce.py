@@ -443,3 +443,16 @@ def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step
     assert code == 0
     assert summary["episode_outcomes"]["stood"] > 0
     assert summary["greedy_outcome"] == "stood"
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_humanoids_page_table_is_what_reduce_gives(name, reduced):
+    """docs/humanoids.md's row of each shipped robot: total mass, sole edges, Stand and Crouch of a fresh
+    reduction (the mass also against the full model's, computed by Pinocchio)."""
+    model, _ = reduced(name)
+    assert model.total_mass == pytest.approx(pin.computeTotalMass(full_robot(name)), abs=1e-9)
+    q = lambda p: ", ".join(f"{x:.3f}" for x in model.posture(p))  # noqa: E731
+    row = (f"| {name:<5} | {model.total_mass:.2f} | {1000 * model.heel_x:.0f}, {1000 * model.toe_x:.0f} | "
+           f"{q('stand')} | {q('crouch')} |")
+    page = (Path(__file__).parents[1] / "docs" / "humanoids.md").read_text().splitlines()
+    assert row in page, f"docs/humanoids.md has no row {row!r}"

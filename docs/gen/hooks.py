@@ -60,9 +60,31 @@ def command_output(args: list[str]) -> str:
     return out.getvalue().rstrip("\n").replace(root, "")
 
 
+_SECTION = re.compile(r"^<!-- defaults: \[([\w.]+)\] -->$", re.M)
+
+
+def defaults_section(name: str) -> str:
+    """The text of one section of the package's defaults.toml, comments included, as it ships."""
+    from config_reference import defaults_path
+
+    lines, inside = [], False
+    for line in defaults_path().read_text().splitlines():
+        if line.startswith("["):
+            if inside:
+                break
+            inside = line.split("#")[0].strip() == f"[{name}]"
+        if inside:
+            lines.append(line)
+    if not lines:
+        raise KeyError(f"defaults.toml has no section [{name}]")
+    return "\n".join(lines).rstrip()
+
+
 def on_page_markdown(markdown, page, config, files, **kwargs):
-    """``<!-- output: standup ARGS -->`` on a line of its own becomes what that command prints now."""
-    return _OUTPUT.sub(lambda m: "```text\n" + command_output(shlex.split(m.group(1))) + "\n```", markdown)
+    """``<!-- output: standup ARGS -->`` on a line of its own becomes what that command prints now, and
+    ``<!-- defaults: [SECTION] -->`` that section of defaults.toml as it ships."""
+    markdown = _OUTPUT.sub(lambda m: "```text\n" + command_output(shlex.split(m.group(1))) + "\n```", markdown)
+    return _SECTION.sub(lambda m: "```toml\n" + defaults_section(m.group(1)) + "\n```", markdown)
 
 
 def on_files(files, config, **kwargs):
