@@ -76,7 +76,7 @@ nav:
       - MuJoCo replays: results/simulate.md
       - The optimum: results/optimum.md
   - Reference:
-      - reference/index.md
+      - Overview: reference/index.md
       - Command line: reference/cli.md
       - Configuration: reference/config.md
   - Developer notes: developer.md
