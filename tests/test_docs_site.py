@@ -224,3 +224,43 @@ def test_every_module_of_the_package_is_on_an_api_page(gen_dir):
         if parts[-1] == "__init__" and len(parts) == 2:
             continue  # standup/__init__.py: the top level's page lists its modules
         assert module in shown, f"{module} has no API page"
+
+
+_DOTTED = re.compile(r"(?<![\w/.])standup(?:\.[A-Za-z_]\w*)+")
+_FROM = re.compile(r"^\s*from (standup(?:\.\w+)*) import ([\w, ]+)$", re.M)
+_PATH = re.compile(r"(?<![\w/.])((?:standup|tests|benchmarks|docs|urdf|viz|notebooks)/[\w./-]*\w)")
+#: Names that look like repository paths but are not: the Gymnasium id, a placeholder test file.
+_NOT_PATHS = {"standup/NaoStandUp-v0", "tests/test_x.py"}
+
+
+def _resolves(dotted: str) -> bool:
+    """Whether ``standup.a.b.c`` names a module, or an attribute of one (``standup.model.SagittalModel.zmp``)."""
+    import importlib
+
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ModuleNotFoundError:
+            continue
+        for name in parts[cut:]:
+            if not hasattr(obj, name):
+                return False
+            obj = getattr(obj, name)
+        return True
+    return False
+
+
+@pytest.mark.parametrize("page", [ROOT / "README.md", *_pages()], ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_module_object_and_file_a_page_names_exists(page):
+    """``standup.x.y`` names, ``from standup.x import y`` lines and repository paths on a page are real:
+    after a module moves, the pages that name it fail here until they follow."""
+    text = page.read_text()
+    names = set(_DOTTED.findall(text))
+    for module, imported in _FROM.findall(text):
+        names |= {f"{module}.{n.strip()}" for n in imported.split(",") if n.strip()}
+    missing = sorted(n for n in names if not _resolves(n.rstrip(".")))
+    assert not missing, f"{page.relative_to(ROOT)} names what does not exist: {missing}"
+    paths = {p for p in _PATH.findall(text) if "<" not in p and "*" not in p} - _NOT_PATHS
+    absent = sorted(p for p in paths if not (ROOT / p).exists() and not (ROOT / p.rstrip(".")).exists())
+    assert not absent, f"{page.relative_to(ROOT)} names files that do not exist: {absent}"
