@@ -264,3 +264,36 @@ def test_every_module_object_and_file_a_page_names_exists(page):
     paths = {p for p in _PATH.findall(text) if "<" not in p and "*" not in p} - _NOT_PATHS
     absent = sorted(p for p in paths if not (ROOT / p).exists() and not (ROOT / p.rstrip(".")).exists())
     assert not absent, f"{page.relative_to(ROOT)} names files that do not exist: {absent}"
+
+
+def _shell_lines(page: Path) -> list[str]:
+    """The ``standup ...`` commands of a page's bash blocks (placeholders like ``[--x]`` or ``A|B`` left out)."""
+    lines = []
+    for block in re.findall(r"```(?:bash|sh)\n(.*?)```", page.read_text(), re.S):
+        for line in block.splitlines():
+            command = line.split("#")[0].strip().removeprefix("./install.sh && ")
+            if re.match(r"^(\.venv/bin/)?standup ", command) and not re.search(r"[\[|]|\.\.\.", command):
+                lines.append(command)
+    return lines
+
+
+@pytest.mark.parametrize("page", [ROOT / "README.md", DOCS / "index.md"], ids=lambda p: p.name)
+def test_the_commands_a_page_shows_are_accepted_by_the_parser(page):
+    import shlex
+
+    from standup.cli import build_parser
+
+    commands = _shell_lines(page)
+    assert commands
+    for command in commands:
+        args = shlex.split(command)[1:]
+        try:
+            build_parser(args[0]).parse_args(args)
+        except SystemExit as exc:
+            raise AssertionError(f"{page.name}: `{command}` is refused by the parser") from exc
+
+
+@pytest.mark.slow
+def test_the_readme_python_example_runs():
+    for block in re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S):
+        exec(compile(block, "README.md", "exec"), {})

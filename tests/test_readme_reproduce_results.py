@@ -1,4 +1,5 @@
-"""The README's numbers about the default `standup reproduce` run are those of docs/reproduce_nao/metrics.json."""
+"""The README's and docs/results/reproduce.md's numbers about the default `standup reproduce` run are those of
+docs/reproduce_nao/metrics.json."""
 
 import importlib.util
 import json
@@ -16,9 +17,10 @@ def _generator():
 
 def test_readme_result_blocks_are_written_from_the_reproduce_metrics():
     gen = _generator()
-    readme = (ROOT / "README.md").read_text()
     metrics = json.loads((ROOT / "docs" / "reproduce_nao" / "metrics.json").read_text())
-    assert gen.render(readme, metrics) == readme, "README results are stale: run docs/results_block.py"
+    for page in (ROOT / "README.md", ROOT / "docs" / "results" / "reproduce.md"):
+        text = page.read_text()
+        assert gen.render(text, metrics) == text, f"{page} results are stale: run docs/results_block.py"
 
 
 def test_the_blocks_quote_the_headline_numbers_of_the_metrics():
@@ -33,6 +35,8 @@ def test_the_blocks_quote_the_headline_numbers_of_the_metrics():
 
 
 def test_no_stale_numbers_of_the_earlier_run_remain():
-    readme = (ROOT / "README.md").read_text()
-    for stale in ("19.8 %", "37.5 %", "44 % of what is possible", "would save 85 %"):
-        assert stale not in readme, stale
+    pages = [ROOT / "README.md", *(p for p in (ROOT / "docs").rglob("*.md") if not p.parent.name.endswith("_nao"))]
+    for page in pages:
+        text = page.read_text()
+        for stale in ("19.8 %", "37.5 %", "44 % of what is possible", "would save 85 %"):
+            assert stale not in text, f"{page}: {stale}"
