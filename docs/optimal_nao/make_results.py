@@ -92,7 +92,7 @@ def make(out: Path = HERE) -> dict:
 
 ROWS = (("stock_minimum_jerk", "stock, minimum-jerk reconstruction"),
         ("stock_via_standinit", "stock, via StandInit"),
-        ("optimal_lost_energy_without_envelope", "optimal (lost energy) without the motor envelope (as before)"),
+        ("optimal_lost_energy_without_envelope", "optimal (lost energy) without the motor envelope"),
         ("optimal_lost_energy", "**optimal (lost energy), feasible**"),
         ("optimal_electrical", "optimal (electrical), feasible"))
 
