@@ -3,8 +3,9 @@ with and without the motors' torque-speed envelope, and the stock reconstruction
 
     .venv/bin/python docs/optimal_nao/make_results.py     # about a minute; writes results.json, routes
 
-The README's optimum tables are ``markdown_tables(results)``; tests/test_readme_results.py checks that
-the README holds exactly them and that a fresh solve still gives the feasible optimum of results.json.
+The optimum tables of docs/results/optimum.md are ``markdown_tables(results)``, written there by
+docs/results_block.py; tests/test_readme_results.py checks that the page holds exactly them and that a
+fresh solve still gives the feasible optimum of results.json.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def _route_entry(model, config, route, solver=None) -> dict:
-    """What the README says about one route: `standup evaluate`'s totals, the check, the motor usage."""
+    """What the results page says about one route: `standup evaluate`'s totals, the check, the motor usage."""
     from standup.checks import check_route
     from standup.energy import evaluate_motion, motion_from_route
     from standup.optimal import route_usage
@@ -98,7 +99,7 @@ ROWS = (("stock_minimum_jerk", "stock, minimum-jerk reconstruction"),
 
 
 def markdown_tables(results: dict) -> str:
-    """The README's table of the optimum against stock, from results.json."""
+    """The results page's table of the optimum against stock, from results.json."""
     lines = ["| routine (`standup evaluate`) | lost energy: ankle | knee | hip | total | electrical power, merged "
              "joints (W) | per motor (W) | peak motor usage (efficiency 0.7 / 1) | `standup check` |",
              "|---|---|---|---|---|---|---|---|---|"]

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Regenerate docs/reproduce_nao/ from a finished default `standup reproduce --out RUN` and the README's
-# result blocks from its metrics.json:  bash docs/reproduce_nao/update.sh RUN
+# Regenerate docs/reproduce_nao/ from a finished default `standup reproduce --out RUN` and every generated
+# results block (README, docs/results/) from the result files:  bash docs/reproduce_nao/update.sh RUN
 set -euo pipefail
 run="${1:?usage: update.sh RUN_DIR (the --out of a finished standup reproduce)}"
 here="$(cd "$(dirname "$0")" && pwd)"
