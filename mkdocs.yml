@@ -70,6 +70,7 @@ nav:
       - Browser preview: preview.md
       - Notebooks: notebooks.md
       - Exit codes and files: files.md
+      - File formats: formats.md
   - Results:
       - Reproduce on NAO: results/reproduce.md
       - Learners compared: results/compare.md
@@ -79,4 +80,6 @@ nav:
       - Overview: reference/index.md
       - Command line: reference/cli.md
       - Configuration: reference/config.md
-  - Developer notes: developer.md
+  - Developer notes:
+      - developer.md
+      - Conventions: conventions.md
