@@ -1,4 +1,4 @@
-"""The figures of ``standup evaluate``: every one the README names is written and drawn, each routine
+"""The figures of ``standup evaluate``: every one docs/energy.md names is written and drawn, each routine
 (learned, stock, optimum) one colour in every panel, Fig. 5's stick figures and the ZMP margin where
 the model puts them, Fig. 9 with CoM x and z on axes of their own."""
 

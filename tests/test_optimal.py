@@ -262,7 +262,7 @@ def bumped(model, traj, coeffs, span):
 @pytest.mark.slow
 def test_a_refined_time_grid_changes_the_cost_by_less_than_one_percent(model):
     """The default grid (25 ms knots, 10 ms samples) against one twice as fine. (The test's coarse
-    50 ms knots are 1-2 % off: the optimum rises at the knee's velocity limit, see the README section 'The energy-optimal reference'.)"""
+    50 ms knots are 1-2 % off: the optimum rises at the knee's velocity limit, see docs/optimum.md.)"""
     default = load_config()
     refined = with_optimal(default, knot_spacing_s=default["optimal"]["knot_spacing_s"] / 2,
                            sample_dt_s=default["optimal"]["sample_dt_s"] / 2)

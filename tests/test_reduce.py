@@ -430,7 +430,7 @@ def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step
     weight = scaled_torque_weight(model, SagittalModel(), config["reward"]["torque_weight"],
                                   config["reduce"]["reward_check_samples"])
     # [electrical] describes NAO's motors; Talos's torques are far beyond them: no envelope limit here.
-    # The README's table of other robots was measured with the learner of that time (mean torque,
+    # The table of other robots the README once held was measured with the learner of that time (mean torque,
     # stand 3, 1 rad/s clip and velocity range, ZMP margin 0, alpha 0.3, lambda 0.8, half-life 2250):
     # those settings are pinned here.
     (tmp_path / "w.toml").write_text(

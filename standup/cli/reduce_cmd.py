@@ -41,7 +41,7 @@ def resolve_inputs(args) -> tuple[Path, Path, Path | None]:
         mapping_file = Path(args.map) if args.map else shipped_mapping_path(args.robot)
         if mapping_file is None:
             raise InputError("--robot", f"no mapping file is shipped for '{args.robot}' (shipped: "
-                                        f"{', '.join(shipped_robots())}); write one and pass --map F (see the README section 'Bring your own humanoid')")
+                                        f"{', '.join(shipped_robots())}); write one and pass --map F (see docs/humanoids.md)")
         mapping = load_mapping(mapping_file)
         from standup.humanoids.reduce import example_robot_urdf
 
@@ -50,7 +50,7 @@ def resolve_inputs(args) -> tuple[Path, Path, Path | None]:
     else:
         if not args.map:
             raise InputError("--map", "a URDF given by path needs a mapping file (--map F) naming its left and right "
-                                      "ankle, knee and hip pitch joints; see the README section 'Bring your own humanoid'")
+                                      "ankle, knee and hip pitch joints; see docs/humanoids.md")
         urdf, mapping_file = Path(args.urdf), Path(args.map)
         posture = Path(args.posture) if args.posture else None
     return urdf, mapping_file, posture

@@ -12,7 +12,7 @@ from standup.model.route import Route
 
 #: The checks in the order they are reported.
 CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration", "torque_speed")
-#: One line per check (the README's list is generated from these; a new check needs one).
+#: One line per check (docs/files.md's list is generated from these; a new check needs one).
 CHECK_DESCRIPTIONS = {
     "finite": "every time and angle is a finite number",
     "time": "time starts at 0 and increases strictly",

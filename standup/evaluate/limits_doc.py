@@ -1,4 +1,4 @@
-"""The README's list of declared input limits and of the checks, generated from the configuration."""
+"""The list of declared input limits and of the checks (docs/files.md), generated from the configuration."""
 
 from __future__ import annotations
 

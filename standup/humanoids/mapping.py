@@ -25,7 +25,7 @@ class MappedJoint:
 
 @dataclass(frozen=True)
 class LegMapping:
-    """What a mapping file says about a humanoid (see the README section 'Bring your own humanoid' for the format)."""
+    """What a mapping file says about a humanoid (docs/humanoids.md gives the format)."""
 
     source: str
     robot: str

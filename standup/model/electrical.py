@@ -11,7 +11,7 @@ The first term is the current that makes the motor torque behind the gearbox (ge
 add to the load: a conservative choice; back-driving would recover some). The second is the
 no-load current, the motor's own friction while it turns, faded in linearly near rest so that a
 still robot draws only its holding current. The merged joint draws the sum of its motors'
-currents. Constants come from ``[electrical]`` (estimates, see the README section 'Energy evaluation').
+currents. Constants come from ``[electrical]`` (estimates, see docs/energy.md).
 """
 
 from __future__ import annotations

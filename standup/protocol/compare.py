@@ -261,7 +261,7 @@ def _saving_cell(s: dict) -> str:
 
 
 def table_markdown(table: dict) -> str:
-    """table.md: the comparison table with its protocol in one paragraph (what the README quotes)."""
+    """table.md: the comparison table with its protocol in one paragraph (what docs/results/compare.md quotes)."""
     pct = round(100 * table["confidence"])
     lines = [f"Budget {table['budget_steps']} control steps of {table['control_dt_s']:g} s per run, seeds "
              f"{table['seeds'][0]}..{table['seeds'][-1]}; savings against the stock routine on the "
