@@ -188,11 +188,10 @@ def test_cli_reference_has_every_command_and_every_option_of_its_help(gen_dir):
 def test_config_reference_has_every_key_of_the_defaults_with_its_range(gen_dir):
     from config_reference import config_markdown, defaults_path
 
-    import standup.config as config_module
+    from standup.config.load import RANGES as ranges
 
     page = config_markdown()
     defaults = tomllib.loads(defaults_path().read_text())
-    ranges = getattr(config_module, "RANGES", {})
 
     def keys(tree, prefix=""):
         for k, v in tree.items():
@@ -206,8 +205,16 @@ def test_config_reference_has_every_key_of_the_defaults_with_its_range(gen_dir):
         section, key = dotted.rsplit(".", 1)
         row = re.search(rf"^\| `{re.escape(key)}` \|.*$", sections[section], re.M)
         assert row, f"{dotted} is not in the configuration reference"
-        if dotted in ranges:
-            assert f"`{ranges[dotted]}`" in row.group(0), dotted
+        value = _lookup(defaults, dotted)
+        numbers = value if isinstance(value, list) else [value]
+        if numbers and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in numbers):
+            assert f"`{ranges[dotted]}`" in row.group(0), f"{dotted}: its declared range is not in the reference"
+
+
+def _lookup(tree: dict, dotted: str):
+    for part in dotted.split("."):
+        tree = tree[part]
+    return tree
 
 
 def test_every_module_of_the_package_is_on_an_api_page(gen_dir):

@@ -13,8 +13,12 @@ _KEY = re.compile(r"^([A-Za-z0-9_]+)\s*=")
 
 
 def _config_module():
-    """The module that declares RANGES and CHOICES (``standup.config`` before and after the move)."""
-    return import_module("standup.config")
+    """The module that declares RANGES and CHOICES: ``standup.config.load`` (``standup.config`` before the move)."""
+    for name in ("standup.config.load", "standup.config"):
+        module = import_module(name)
+        if hasattr(module, "RANGES"):
+            return module
+    raise ImportError("no configuration module declares RANGES")
 
 
 def defaults_path() -> Path:
