@@ -113,7 +113,7 @@ def test_every_results_page_is_written_from_the_result_files(generator):
     assert not stale, f"run docs/results_block.py: {stale}"
 
 
-def test_a_number_changed_in_a_result_file_makes_its_page_stale(generator, monkeypatch):
+def test_a_number_changed_in_a_result_file_makes_its_page_stale(generator, monkeypatch, tmp_path):
     """The check above can fail: each results page differs from a render of slightly different files."""
     metrics = json.loads(generator.METRICS.read_text())
     page = DOCS / "results" / "reproduce.md"
@@ -141,6 +141,19 @@ def test_a_number_changed_in_a_result_file_makes_its_page_stale(generator, monke
     monkeypatch.setitem(generator.BLOCKS, "optimum", generator.optimum_tables)
     page = DOCS / "results" / "optimum.md"
     assert generator.render(page.read_text(), metrics, ("optimum",), page) != page.read_text()
+    monkeypatch.undo()
+
+    table = generator.COMPARE_TABLE.read_text().replace("262144", "262145", 1)
+    monkeypatch.setitem(generator.BLOCKS, "compare", lambda _: table.rstrip("\n"))
+    page = DOCS / "results" / "compare.md"
+    assert generator.render(page.read_text(), metrics, ("compare",), page) != page.read_text()
+
+    bench = json.loads(generator.BENCH.read_text())
+    bench["protocol"]["wall_s"] += 10
+    (tmp_path / "bench_protocol.json").write_text(json.dumps(bench))
+    monkeypatch.setattr(generator, "BENCH", tmp_path / "bench_protocol.json")
+    page = DOCS / "developer.md"
+    assert generator.render(page.read_text(), metrics, ("bench",), page) != page.read_text()
 
 
 #: Numbers a results page may state outside its generated blocks: the paper's names for its equations,
