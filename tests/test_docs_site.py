@@ -317,3 +317,61 @@ def test_the_commands_a_page_shows_are_accepted_by_the_parser(page):
 def test_the_readme_python_example_runs():
     for block in re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S):
         exec(compile(block, "README.md", "exec"), {})
+
+
+_SCALE = {"ms": 1e-3, "mm": 1e-3, "mrad": 1e-3, "%": 1e-2}
+_NUMBER = r"-?\d+(?:\.\d+)?(?:e-?\d+)?"
+
+
+def _defaults_by_key() -> dict[str, list]:
+    """Every default of defaults.toml by its key's own name (a name used in two sections has two)."""
+    from config_reference import defaults_path
+
+    out: dict[str, list] = {}
+
+    def walk(tree):
+        for key, value in tree.items():
+            if isinstance(value, dict):
+                walk(value)
+            else:
+                out.setdefault(key, []).extend(value if isinstance(value, list) else [value])
+
+    walk(tomllib.loads(defaults_path().read_text()))
+    return out
+
+
+def _quoted_defaults(text: str):
+    """(key, number in SI) for every default a page quotes: ``\\`key\\` = 0.5 s`` in prose, and the rows
+    ``| \\`key\\`, \\`key2\\` | 8, 5 mm | ...`` of its tables of defaults."""
+    for key, number, unit in re.findall(rf"`(?:\[[\w.]+\] )?(\w+)` = ({_NUMBER})(?![\d.])\s*(ms|mm|mrad|%)?", text):
+        yield key, float(number) * _SCALE.get(unit, 1.0)
+    for keys, cell in re.findall(r"^\| ((?:`\w+`(?:, )?)+) \| ([^|]+) \|", text, re.M):
+        keys = re.findall(r"`(\w+)`", keys)
+        if "pi" in cell or "`" in cell:
+            continue
+        found = re.findall(rf"({_NUMBER})\s*(ms|mm|mrad|%)?", cell)
+        last_unit = found[-1][1] if found else ""
+        values = [float(n) * _SCALE.get(u or last_unit, 1.0) for n, u in found]
+        if len(values) == 1 and re.fullmatch(rf"\s*{_NUMBER}\s*(ms|mm|mrad|%|s|rad)?\s*", cell):
+            values *= len(keys)  # one value for every key of the row
+        if len(values) == len(keys):
+            yield from zip(keys, values)
+
+
+@pytest.mark.parametrize("page", _pages(), ids=lambda p: str(p.relative_to(ROOT)))
+def test_a_default_a_guide_page_quotes_is_the_default(page, gen_dir):
+    """A default named with its value on a page (`smoothing_s` = 0.1 s, the rows of a table of
+    defaults) is the value defaults.toml ships: change a default, and the page that quotes it fails."""
+    defaults = _defaults_by_key()
+    wrong = []
+    for key, value in _quoted_defaults(page.read_text()):
+        numbers = [v for v in defaults.get(key, []) if isinstance(v, (int, float)) and not isinstance(v, bool)]
+        if numbers and not any(abs(value - v) <= 1e-9 * max(1.0, abs(v)) for v in numbers):
+            wrong.append(f"{key} = {value:g} (defaults.toml: {numbers})")
+    assert not wrong, f"{page.relative_to(ROOT)} quotes stale defaults: {wrong}"
+
+
+def test_the_default_check_can_fail(gen_dir):
+    quoted = dict(_quoted_defaults("`fade_s` = 0.7 s\n| `marker_radius_m`, `line_radius_m` | 8, 1.5 mm | x |\n"))
+    assert quoted == {"fade_s": 0.7, "marker_radius_m": 0.008, "line_radius_m": 0.0015}
+    assert _defaults_by_key()["fade_s"] != [0.7]
