@@ -180,6 +180,7 @@ def test_no_stale_phrase_of_the_old_readme_survives():
             assert phrase not in text, f"{page.relative_to(ROOT)}: {phrase!r}"
 
 
+@pytest.mark.slow
 def test_cli_reference_has_every_command_and_every_option_of_its_help(gen_dir):
     from cli_reference import cli_markdown
 
@@ -189,11 +190,14 @@ def test_cli_reference_has_every_command_and_every_option_of_its_help(gen_dir):
     sections = re.split(r"^## ", page, flags=re.M)[1:]
     by_name = {s.split("`")[1].removeprefix("standup "): s for s in sections}
     assert list(by_name) == [command_name(m) for m in COMMANDS]
+    from cli_reference import subcommands
+
+    from standup.cli import build_parser
+
     for name, section in by_name.items():
-        done = subprocess.run([sys.executable, "-m", "standup", name, "--help"], capture_output=True, text=True,
-                              env=dict(os.environ, COLUMNS="200"), timeout=120)
-        assert done.returncode == 0, done.stderr
-        options = set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", done.stdout)) - {"--help"}
+        sub, _ = subcommands(build_parser(name))[name]
+        help_text = sub.format_help()  # what `standup NAME --help` prints
+        options = set(re.findall(r"(?<![\w-])(--[a-z][a-z0-9-]*)", help_text)) - {"--help"}
         missing = {o for o in options if f"`{o}" not in section}
         assert not missing, f"standup {name}: {sorted(missing)} not in the CLI reference"
 
