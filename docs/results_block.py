@@ -149,29 +149,47 @@ def _within(diff_pct: float, target_pct: float) -> str:
     return f"within the {target_pct:g} % target" if abs(diff_pct) <= target_pct else f"beyond the {target_pct:g} % target"
 
 
+def _motor_lags_ms() -> tuple[float, float]:
+    """The joints' shortest and longest lag 2 zeta w (Eq. 2's low-frequency delay, ms) from [motor]."""
+    from standup.config.load import load_config
+
+    motor = load_config()["motor"]
+    lags = [2e3 * motor[j]["zeta"] * motor[j]["omega_s"] for j in JOINTS]
+    return min(lags), max(lags)
+
+
 def simulate_findings(_: dict) -> str:
     """What the MuJoCo runs say, each number and each verdict read from their summary.json."""
     target = 5.0  # issue 16's agreement target for Eq. 6 and Eq. 8 (%)
     s, le, op, ow, lf = (_summary(n) for n in SIMULATE_RUNS)
     se, sc = s["agreement"]["energy"]["total"], s["agreement"]["cop_vs_zmp"]
-    le_e, le_c = le["agreement"]["energy"]["total"], le["agreement"]["cop_vs_zmp"]
-    op_e = op["agreement"]["energy"]["total"]
+    le_e, le_c, le_lag = le["agreement"]["energy"]["total"], le["agreement"]["cop_vs_zmp"], le["agreement"]["motor_lag"]
+    op_e, op_lag = op["agreement"]["energy"]["total"], op["agreement"]["motor_lag"]["total"]
     knee = ow["servo"]["min_torque_limit_nm"]["knee"]
     worst = lambda e: max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"]))  # noqa: E731
+    lag_lo, lag_hi = _motor_lags_ms()
     return "\n".join([
         f"- `stock` {s['verdict']}: Eq. 6 and Eq. 8 of the two engines differ by at most {worst(se):.1f} % "
         f"({_within(worst(se), target)}); the centre of pressure stays within {sc['max_abs_diff_route_m'] * 1000:.1f} mm "
         "of `evaluate`'s ZMP all along.",
-        f"- `learned` (the 4 s routine of `standup reproduce`) {le['verdict']}: Eq. 6 from MuJoCo's torques and speeds "
-        f"differs from `evaluate`'s by {le_e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by {le_e['lost_energy']['diff_pct']:+.1f} %, "
-        f"{_within(worst(le_e), target)}. Its centre of pressure stays within {le_c['rms_diff_route_m'] * 1000:.1f} mm rms "
-        f"of `evaluate`'s ZMP (at most {le_c['max_abs_diff_route_m'] * 1000:.1f} mm), and within "
+        f"- `learned` (the 4 s routine of `standup reproduce`) {le['verdict']}: Eq. 6 from MuJoCo's joint torques and "
+        f"speeds differs from `evaluate`'s by {le_e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by "
+        f"{le_e['lost_energy']['diff_pct']:+.1f} %, {_within(worst(le_e), target)}. Of that, NAO's joint lag alone "
+        "(`evaluate` of the route's Eq. 2 motor-model response, our model without MuJoCo) accounts for "
+        f"{le_lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8, and MuJoCo is within "
+        f"{abs(le_lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that (`agreement.motor_lag`). Its centre "
+        f"of pressure stays within {le_c['rms_diff_route_m'] * 1000:.1f} mm rms of `evaluate`'s ZMP (at most "
+        f"{le_c['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {le_c['max_abs_diff_route_at_s']:.2f} s), and within "
         f"{le_c['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP of the motion MuJoCo made "
         "(`agreement.cop_vs_zmp`).",
         f"- `optimal` (the energy optimum within the motors' torque-speed envelope) {op['verdict']}, at Eq. 6 "
-        f"{op_e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {op_e['lost_energy']['diff_pct']:+.1f} % against `evaluate` "
-        "(it rides the envelope by construction, so the motor model's lag leaves the knee short of torque: "
-        "`servo.saturated_share`, `min_torque_limit_nm`).",
+        f"{op_e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {op_e['lost_energy']['diff_pct']:+.1f} % against "
+        f"`evaluate` ({_within(worst(op_e), target)}): played as a command, it reaches the joints through the motor "
+        f"model's lag of {lag_lo:.0f}-{lag_hi:.0f} ms, and the lagged motion is no longer the optimum: our own model, "
+        f"without MuJoCo, puts it at Eq. 6 {op_lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 "
+        f"{op_lag['lost_energy']['diff_pct']:+.1f} % (`agreement.motor_lag`); it rides the torque-speed envelope by "
+        "construction, so MuJoCo's servos also run into the knee's limit (`servo.saturated_share`, "
+        "`min_torque_limit_nm`).",
         f"- `optimal_without_envelope` {ow['verdict']}: at the knee's speed the motors have about {knee:.0f} N m left "
         "(`servo.min_torque_limit_nm`), so the envelope is a real limit.",
         f"- `lean_forward` (the stock routine with the trunk thrown forward; `standup check` rejects it: its ZMP leaves "

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from standup.config.load import load_config
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = ROOT / "docs" / "results" / "simulate.md"
 RUNS = ("stock", "learned", "optimal", "optimal_without_envelope", "lean_forward")
@@ -43,14 +45,26 @@ def test_simulate_page_findings_are_the_result_files():
     worst = max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"]))
     assert f"`stock` {stock['verdict']}: Eq. 6 and Eq. 8 of the two engines differ by at most {worst:.1f} %" in page
     assert f"within {stock['agreement']['cop_vs_zmp']['max_abs_diff_route_m'] * 1000:.1f} mm of `evaluate`'s ZMP" in page
-    e, cop = learned["agreement"]["energy"]["total"], learned["agreement"]["cop_vs_zmp"]
-    assert f"differs from `evaluate`'s by {e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by {e['lost_energy']['diff_pct']:+.1f} %" in page
+    a = learned["agreement"]
+    e, cop, lag = a["energy"]["total"], a["cop_vs_zmp"], a["motor_lag"]
     side = "within" if max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"])) <= 5 else "beyond"
-    assert f"Eq. 8 by {e['lost_energy']['diff_pct']:+.1f} %, {side} the 5 % target" in page
+    assert (f"differs from `evaluate`'s by {e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by "
+            f"{e['lost_energy']['diff_pct']:+.1f} %, {side} the 5 % target") in page
+    assert f"accounts for {lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8" in page
+    assert f"within {abs(lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that" in page
     assert f"within {cop['rms_diff_route_m'] * 1000:.1f} mm rms" in page
-    assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm)" in page
+    assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {cop['max_abs_diff_route_at_s']:.2f} s)" in page
     assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP" in page
-    knee = _summary("optimal_without_envelope")["servo"]["min_torque_limit_nm"]["knee"]
-    assert f"about {knee:.0f} N m left" in page
-    for name in ("optimal", "optimal_without_envelope", "lean_forward"):
-        assert f"`{name}` " in page and f") {_summary(name)['verdict']}" in page or f"`{name}` {_summary(name)['verdict']}" in page
+    optimal = _summary("optimal")
+    e, lag = optimal["agreement"]["energy"]["total"], optimal["agreement"]["motor_lag"]["total"]
+    assert (f"`optimal` (the energy optimum within the motors' torque-speed envelope) {optimal['verdict']}, at Eq. 6 "
+            f"{e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {e['lost_energy']['diff_pct']:+.1f} %") in page
+    assert f"puts it at Eq. 6 {lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {lag['lost_energy']['diff_pct']:+.1f} %" in page
+    config = load_config()  # the joints' lag 2 zeta w (Eq. 2's low-frequency delay), from [motor]
+    lags_ms = [2e3 * config["motor"][j]["zeta"] * config["motor"][j]["omega_s"] for j in ("ankle", "knee", "hip")]
+    assert f"lag of {min(lags_ms):.0f}-{max(lags_ms):.0f} ms" in page
+    without = _summary("optimal_without_envelope")
+    assert f"about {without['servo']['min_torque_limit_nm']['knee']:.0f} N m left" in page
+    assert f"`optimal_without_envelope` {without['verdict']}:" in page
+    lean = _summary("lean_forward")
+    assert f"its ZMP leaves the sole) {lean['verdict']} in MuJoCo" in page
