@@ -153,8 +153,8 @@ def _motor_lags_ms() -> tuple[float, float]:
     """The joints' shortest and longest lag 2 zeta w (Eq. 2's low-frequency delay, ms) from [motor]."""
     from standup.config.load import load_config
 
-    motor = load_config()["motor"]
-    lags = [2e3 * motor[j]["zeta"] * motor[j]["omega_s"] for j in JOINTS]
+    motor = load_config().motor
+    lags = [2e3 * getattr(motor, j).zeta * getattr(motor, j).omega_s for j in JOINTS]
     return min(lags), max(lags)
 
 

@@ -1,7 +1,6 @@
 """The optimal routine is an optimum: cheaper than stock, learned and perturbed feasible routines; every
 sample feasible; grid-converged; passes standup check; CLI files; third column of evaluate."""
 
-import copy
 import csv
 import json
 import math
@@ -12,7 +11,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from standup.cli import main
-from standup.config.load import load_config
+from standup.config.load import load_config, overlay
 from standup.evaluate.checks import check_route
 from standup.evaluate.energy import evaluate_motion, motion_from_route
 from standup.evaluate.routines import stock_routine
@@ -29,8 +28,7 @@ COARSE = {"knot_spacing_s": 0.05, "sample_dt_s": 0.01}
 
 
 def with_optimal(config, **keys):
-    config = copy.deepcopy(config)
-    config["optimal"].update(keys)
+    config = overlay(config, {"optimal": keys})
     return config
 
 
@@ -78,16 +76,16 @@ def feasible(model, config, t, q, qd, qdd, tol=1e-7):
                 and np.all(np.abs(qd) <= bounds.velocity + tol) and np.all(np.abs(chord) <= bounds.velocity + tol)
                 and np.all(np.abs(tau) <= bounds.effort + tol)
                 and np.all(zmp >= bounds.zmp_lo - tol) and np.all(zmp <= bounds.zmp_hi + tol)
-                and np.all(motor_usage(config, tau, qd) <= 1 - config["optimal"]["headroom"] + tol))
+                and np.all(motor_usage(config, tau, qd) <= 1 - config.optimal.headroom + tol))
 
 
 def motor_usage(config, tau, qd, efficiency=None):
     """|tau| / (motors G eta tau_stall) + |qd| G / w0, written out from [electrical]."""
-    e = config["electrical"]
-    eta = e["gear_efficiency"] if efficiency is None else efficiency
-    w0 = e["motor_no_load_speed_rpm"] * 2 * math.pi / 60
-    g = e["gear_ratio"]
-    return np.abs(tau) / (e["motors_per_joint"] * g * eta * e["motor_stall_torque_nm"]) + np.abs(qd) * g / w0
+    e = config.electrical
+    eta = e.gear_efficiency if efficiency is None else efficiency
+    w0 = e.motor_no_load_speed_rpm * 2 * math.pi / 60
+    g = e.gear_ratio
+    return np.abs(tau) / (e.motors_per_joint * g * eta * e.motor_stall_torque_nm) + np.abs(qd) * g / w0
 
 
 # ------------------------------------------------------------------------------------ fast tests
@@ -139,8 +137,7 @@ def test_upright_torso_rule_is_refused_and_evaluate_keeps_two_columns(model, con
     from standup.io.exceptions import InputError
     from standup.optimal.column import optimal_motion
 
-    upright = copy.deepcopy(config)
-    upright["sim"]["torso_pitch"] = "upright"
+    upright = overlay(config, {"sim": {"torso_pitch": "upright"}})
     with pytest.raises(InputError, match="torso"):
         optimal_route(model, upright)
     notes = []
@@ -158,7 +155,7 @@ def test_solver_converges_and_every_sample_of_the_route_is_feasible(model, confi
     traj = problem.trajectory(solved.x, route.t)
     np.testing.assert_allclose(traj.q, route.q, atol=0)
     assert feasible(model, config, route.t, traj.q, traj.qd, traj.qdd)
-    lo, hi = position_bounds(model, config)
+    lo, hi = position_bounds(model, config.checks)
     assert np.all(route.q >= lo) and np.all(route.q <= hi)
 
 
@@ -175,7 +172,7 @@ def test_the_motor_envelope_binds_the_optimum(model, config, solved):
     # with the envelope as a path constraint its fastest samples sit on the line
     traj = solved.trajectory
     usage = motor_usage(config, solved.torques, traj.qd)
-    assert usage.max() == pytest.approx(1 - config["optimal"]["headroom"], abs=1e-6)
+    assert usage.max() == pytest.approx(1 - config.optimal.headroom, abs=1e-6)
 
 
 @pytest.mark.slow
@@ -301,7 +298,7 @@ def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_l
     electrical = optimal_route(model, config, objective="electrical")
     assert electrical.success, electrical.status
     motor = DCMotorModel.from_config(config)
-    volts = config["electrical"]["voltage_v"]
+    volts = config.electrical.voltage_v
 
     def judged(t, q, qd, qdd):
         tau, _ = exact_motion(model, t, q, qd, qdd)
@@ -413,16 +410,15 @@ def test_the_cached_optimum_depends_on_the_motors(model):
     from standup.optimal.column import _cache_key
 
     base = load_config()
-    weaker = copy.deepcopy(base)
-    weaker["electrical"]["gear_efficiency"] = 0.5
+    weaker = overlay(base, {"electrical": {"gear_efficiency": 0.5}})
     assert _cache_key(model, base, 4.0) != _cache_key(model, weaker, 4.0)
 
 
 def test_bounds_carry_the_envelope_of_the_configured_motors(model):
     config = load_config()
-    e, o = config["electrical"], config["optimal"]
+    e, o = config.electrical, config.optimal
     bounds = problem_bounds(model, config)
     assert bounds.stall_torque_nm == pytest.approx(
-        e["motors_per_joint"] * e["gear_ratio"] * e["gear_efficiency"] * e["motor_stall_torque_nm"], rel=1e-12)
-    assert bounds.no_load_speed_rad_s == pytest.approx(e["motor_no_load_speed_rpm"] * math.pi / 30 / e["gear_ratio"])
-    assert bounds.usage_max == pytest.approx(1 - o["headroom"])
+        e.motors_per_joint * e.gear_ratio * e.gear_efficiency * e.motor_stall_torque_nm, rel=1e-12)
+    assert bounds.no_load_speed_rad_s == pytest.approx(e.motor_no_load_speed_rpm * math.pi / 30 / e.gear_ratio)
+    assert bounds.usage_max == pytest.approx(1 - o.headroom)

@@ -61,7 +61,7 @@ def test_simulate_page_findings_are_the_result_files():
             f"{e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {e['lost_energy']['diff_pct']:+.1f} %") in page
     assert f"puts it at Eq. 6 {lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {lag['lost_energy']['diff_pct']:+.1f} %" in page
     config = load_config()  # the joints' lag 2 zeta w (Eq. 2's low-frequency delay), from [motor]
-    lags_ms = [2e3 * config["motor"][j]["zeta"] * config["motor"][j]["omega_s"] for j in ("ankle", "knee", "hip")]
+    lags_ms = [2e3 * getattr(config.motor, j).zeta * getattr(config.motor, j).omega_s for j in ("ankle", "knee", "hip")]
     assert f"lag of {min(lags_ms):.0f}-{max(lags_ms):.0f} ms" in page
     without = _summary("optimal_without_envelope")
     assert f"about {without['servo']['min_torque_limit_nm']['knee']:.0f} N m left" in page

@@ -7,6 +7,7 @@ import shutil
 import sys
 
 from standup.cli.calibrate_cmd import add_run_options
+from standup.config.sections import Config
 
 
 def add_parser(sub) -> None:
@@ -18,7 +19,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def checked_winner(model, config: dict, result, notes: list[str]) -> dict:
+def checked_winner(model, config: Config, result, notes: list[str]) -> dict:
     """Choose the routine among ``result``'s runs as ``standup reproduce`` does
     (``standup.protocol.reproduce.select_winner``, ``[reproduce] require_check``) and check it. Returns
     {record, paper_pick, passed, failed (check names)}."""
@@ -31,7 +32,7 @@ def checked_winner(model, config: dict, result, notes: list[str]) -> dict:
             "failed": [c.name for c in report.failed]}
 
 
-def record_selection(result, choice: dict, config: dict, notes: list[str]) -> None:
+def record_selection(result, choice: dict, config: Config, notes: list[str]) -> None:
     """Make ``winner/`` and ``best.json`` name the chosen run and say how it was chosen and checked."""
     from standup.io.files import atomic_write_json
     from standup.protocol.calibration import BEST_JSON, WINNER_DIR, _replace_dir
@@ -45,7 +46,7 @@ def record_selection(result, choice: dict, config: dict, notes: list[str]) -> No
     doc = json.loads((out / BEST_JSON).read_text())
     doc.update({"winner_run": record["run"], "winner_seed": record["seed"], "winner_reward": record["reward"],
                 "winner_outcome": record["outcome"],
-                "selection": ("highest reward passing standup check" if config["reproduce"]["require_check"]
+                "selection": ("highest reward passing standup check" if config.reproduce.require_check
                               else "highest reward"),
                 "paper_pick_run": choice["paper_pick"]["run"], "paper_pick_reward": choice["paper_pick"]["reward"],
                 "winner_check": {"passed": choice["passed"], "failed": choice["failed"]},
@@ -59,12 +60,10 @@ def run(args) -> int:
     from standup.io.files import locked_out_dir
     from standup.model.sagittal import SagittalModel
     from standup.protocol.calibration import load_best_params, run_best
-    from standup.sim.step import check_sim_config
 
     stop_on_sigterm()
     doc = load_best_params(args.params)
     config = load_config(args.config)
-    check_sim_config(config, args.config or "defaults")
     check_option("--runs", args.runs, "calibration.best_runs")
     check_workers("--workers", args.workers, config)
     model = SagittalModel(args.urdf)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.contact.run import motor_response
 from standup.evaluate.energy import (
     JOINTS,
@@ -35,7 +36,7 @@ def _energy_block(mj: dict, ours: dict) -> tuple[dict, dict]:
     return total, joints
 
 
-def agreement(model, record, route: Route, config: dict, evaluation=None) -> dict:
+def agreement(model, record, route: Route, config: Config, evaluation=None) -> dict:
     """The agreement block of summary.json (SI units; ``*_pct`` = 100 (MuJoCo - ours) / |ours|).
 
     * tracking: simulated joint angle against the commanded route and against the motor model's
@@ -73,7 +74,7 @@ def agreement(model, record, route: Route, config: dict, evaluation=None) -> dic
     d_cop_sim = np.abs(record.cop_x[contact] - zmp_sim[contact])
     d_cop_eval = np.abs(cop_route[both] - zmp_eval[both])
     complete = bool(t[-1] >= route.duration_s - 1e-9)
-    std_of = config["evaluation"]["power_std_of"]
+    std_of = config.evaluation.power_std_of
     ours = ev.metrics
     window = [0.0, float(t[in_route][-1])]
     link = power_metrics(t[in_route], (tau - rotor)[in_route], qd[in_route], std_of)

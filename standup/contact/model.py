@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.joints import LINKS
 
@@ -101,7 +102,7 @@ def add_sole_box(body, heel_x: float, toe_x: float, height_m: float, width_m: fl
 DRIVES_SECTION, ROTOR_KEY = "drives", "rotor_inertia_kg_m2"
 
 
-def rotor_inertia(model, config: dict) -> tuple[np.ndarray, str]:
+def rotor_inertia(model, config: Config) -> tuple[np.ndarray, str]:
     """The drives' rotor inertia reflected to each joint (kg m^2, MuJoCo armature) and where it came
     from: the model's postures file ``[drives] rotor_inertia_kg_m2`` when it has one (the robot's
     own drives, e.g. a reduced TALOS from its SRDF), else ``[simulate] rotor_inertia_kg_m2`` (NAO's
@@ -112,7 +113,7 @@ def rotor_inertia(model, config: dict) -> tuple[np.ndarray, str]:
         if not np.all(np.isfinite(value)) or np.any(value <= 0):
             raise InputError(model.urdf_path, f"[{DRIVES_SECTION}] {ROTOR_KEY} must be positive (kg m^2)")
         return value, f"[{DRIVES_SECTION}] {ROTOR_KEY} of the postures file"
-    return np.full(3, float(config["simulate"]["rotor_inertia_kg_m2"])), "[simulate] rotor_inertia_kg_m2"
+    return np.full(3, float(config.simulate.rotor_inertia_kg_m2)), "[simulate] rotor_inertia_kg_m2"
 
 
 def _joint_axis(pin_joint) -> np.ndarray:
@@ -125,7 +126,7 @@ def _joint_axis(pin_joint) -> np.ndarray:
             "JointModelRZ": np.array([0, 0, 1.0])}[name]
 
 
-def build_contact_model(model, config: dict) -> ContactModel:
+def build_contact_model(model, config: Config) -> ContactModel:
     """The MuJoCo model of ``model`` (a SagittalModel): every mass, CoM, inertia, joint placement,
     axis, position limit and effort limit comes from the URDF as Pinocchio read it (plus the
     drives' reflected rotor inertia, which a URDF does not give, as MuJoCo joint armature:
@@ -133,14 +134,14 @@ def build_contact_model(model, config: dict) -> ContactModel:
     the planar floating base and the sole box from the URDF's heel to toe frames; one servo
     actuator per joint (gains and torque limits are set each step by ``standup.contact.servo``)."""
     mujoco = require_mujoco()
-    sim = config["simulate"]
-    spec = new_spec(sim["timestep_s"], model.gravity_m_s2)
-    add_floor(spec, sim["friction"])
+    sim = config.simulate
+    spec = new_spec(sim.timestep_s, model.gravity_m_s2)
+    add_floor(spec, sim.friction)
     foot = spec.worldbody.add_body(name=LINKS[0])
     add_planar_base(foot)
     set_inertia(foot, *model.link_inertia(0))
-    add_sole_box(foot, model.heel_x, model.toe_x, sim["sole_box_height_m"], sim["sole_box_width_m"], sim["friction"],
-                 sim["contact_timeconst_s"])
+    add_sole_box(foot, model.heel_x, model.toe_x, sim.sole_box_height_m, sim.sole_box_width_m, sim.friction,
+                 sim.contact_timeconst_s)
     parent = foot
     ff = model.ff_model
     armature, _ = rotor_inertia(model, config)

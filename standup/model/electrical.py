@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.joints import JOINTS
 
@@ -37,13 +38,11 @@ class DCMotorModel:
     motors_per_joint: int
 
     @classmethod
-    def from_config(cls, config: dict) -> "DCMotorModel":
+    def from_config(cls, config: Config) -> "DCMotorModel":
         """Build from the ``[electrical]`` section."""
-        e = config["electrical"]
-        if not 0 < e["gear_efficiency"] <= 1:
-            raise InputError("config", f"'electrical.gear_efficiency' must be in (0, 1], not {e['gear_efficiency']}")
-        return cls(e["gear_ratio"], e["torque_constant_nm_a"], e["gear_efficiency"], e["no_load_current_a"],
-                   e["winding_resistance_ohm"], e["still_speed_rad_s"], e["motors_per_joint"])
+        e = config.electrical
+        return cls(e.gear_ratio, e.torque_constant_nm_a, e.gear_efficiency, e.no_load_current_a,
+                   e.winding_resistance_ohm, e.still_speed_rad_s, e.motors_per_joint)
 
     def amps_per_joint_nm(self) -> float:
         """A of one motor per N m of that motor's share of joint torque."""

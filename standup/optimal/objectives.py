@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.electrical import DCMotorModel
 from standup.optimal.problem import StandUpProblem
@@ -26,12 +27,12 @@ class ElectricalObjective:
     eps_speed_rad_s: float
 
     @classmethod
-    def from_config(cls, config: dict) -> "ElectricalObjective":
+    def from_config(cls, config: Config) -> "ElectricalObjective":
         motor = DCMotorModel.from_config(config)
-        o = config["optimal"]
-        return cls(config["electrical"]["voltage_v"], motor.amps_per_joint_nm(),
+        o = config.optimal
+        return cls(config.electrical.voltage_v, motor.amps_per_joint_nm(),
                    motor.motors_per_joint * motor.no_load_current_a, motor.still_speed_rad_s,
-                   o["smoothing_torque_nm"], o["smoothing_speed_rad_s"])
+                   o.smoothing_torque_nm, o.smoothing_speed_rad_s)
 
     def power(self, tau, qd):
         """casadi (torque part, speed part) of the power (N,) in W for tau, qd (N, 3)."""
@@ -49,10 +50,10 @@ class ElectricalObjective:
         return self.voltage_v * self.amps_per_nm * e2 / (np.asarray(tau) ** 2 + e2) ** 1.5
 
 
-def electrical_power_of(config: dict, tau, qd) -> np.ndarray:
+def electrical_power_of(config: Config, tau, qd) -> np.ndarray:
     """Electrical power (W) per sample of joint torques and speeds (N, 3), unsmoothed DC motor model."""
     motor = DCMotorModel.from_config(config)
-    return config["electrical"]["voltage_v"] * motor.joint_current(tau, qd).sum(axis=1)
+    return config.electrical.voltage_v * motor.joint_current(tau, qd).sum(axis=1)
 
 
 @dataclass

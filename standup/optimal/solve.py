@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from scipy import sparse
 
+from standup.config.sections import Config, Optimal
 from standup.io.exceptions import InputError
 from standup.model.route import Route
 from standup.optimal.constraints import Bounds, constraint_violation, problem_bounds
@@ -62,12 +63,12 @@ def constraint_rows(problem: StandUpProblem, bounds: Bounds, x, q, qd, tau, fz, 
     return g, lbg, ubg
 
 
-def ipopt_options(section: dict, objective: str, log_path: str | Path | None, warm_start: bool) -> dict:
+def ipopt_options(section: Optimal, objective: str, log_path: str | Path | None, warm_start: bool) -> dict:
     """casadi ``nlpsol`` options for IPOPT from the ``[optimal]`` settings (tolerances, iterations, warm start)."""
     opts = {
-        "ipopt.tol": section["tolerance"],
-        "ipopt.constr_viol_tol": section["constraint_tolerance"],
-        "ipopt.max_iter": section["max_iterations"],
+        "ipopt.tol": section.tolerance,
+        "ipopt.constr_viol_tol": section.constraint_tolerance,
+        "ipopt.max_iter": section.max_iterations,
         "ipopt.mu_strategy": "adaptive",
         "ipopt.bound_relax_factor": 0.0,
         "ipopt.print_level": 0,
@@ -78,17 +79,17 @@ def ipopt_options(section: dict, objective: str, log_path: str | Path | None, wa
         opts["ipopt.output_file"] = str(log_path)
         opts["ipopt.file_print_level"] = 5
     if objective == "electrical":  # L-BFGS on a nearly non-smooth cost: stop at IPOPT's acceptable level
-        opts["ipopt.acceptable_tol"] = section["acceptable_tolerance"]
-        opts["ipopt.acceptable_obj_change_tol"] = section["acceptable_cost_change"]
+        opts["ipopt.acceptable_tol"] = section.acceptable_tolerance
+        opts["ipopt.acceptable_obj_change_tol"] = section.acceptable_cost_change
         opts["ipopt.acceptable_iter"] = 5
     if warm_start:  # keep the barrier small so the first steps stay near the start
-        opts["ipopt.mu_init"] = section["warm_start_mu"]
+        opts["ipopt.mu_init"] = section.warm_start_mu
         opts["ipopt.mu_strategy"] = "monotone"
         opts["ipopt.warm_start_init_point"] = "yes"
     return opts
 
 
-def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str = "lost-energy",
+def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: str = "lost-energy",
           electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
@@ -138,22 +139,22 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: dict, objective: str
         violation=constraint_violation(traj, tau_opt, zmp_x, bounds), x=x_opt, problem=problem, bounds=bounds)
 
 
-def optimal_route(model, config: dict, duration_s: float | None = None, objective: str | None = None,
+def optimal_route(model, config: Config, duration_s: float | None = None, objective: str | None = None,
                   log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
     """Solve the optimal Crouch-to-Stand motion of ``duration_s`` (s, default ``[optimal] duration_s``) on
     ``model`` with the ``[optimal]`` settings of ``config``; the route is sampled every ``route_dt_s``.
     ``objective`` "lost-energy" (Eq. 8) or "electrical" (mean electrical power through the DC motor
     model, started from the lost-energy optimum)."""
-    section = config["optimal"]
-    duration_s = float(section["duration_s"] if duration_s is None else duration_s)
-    objective = section["objective"] if objective is None else objective
+    section = config.optimal
+    duration_s = float(section.duration_s if duration_s is None else duration_s)
+    objective = section.objective if objective is None else objective
     if objective not in ("lost-energy", "electrical"):
         raise InputError("--objective", f"unknown objective '{objective}'")
-    if config.get("sim", {}).get("torso_pitch", "blend") != "blend":
+    if config.sim is not None and config.sim.torso_pitch != "blend":
         raise InputError("sim.torso_pitch", "the optimum needs the 'blend' torso rule: NAO's Crouch and Stand are not "
                                             "upright, so a torso held at pitch 0 cannot start and end at rest in them")
-    intervals = max(2, int(round(duration_s / section["knot_spacing_s"])))
-    problem = StandUpProblem(model, duration_s, intervals, section["sample_dt_s"], section["route_dt_s"])
+    intervals = max(2, int(round(duration_s / section.knot_spacing_s)))
+    problem = StandUpProblem(model, duration_s, intervals, section.sample_dt_s, section.route_dt_s)
     bounds = problem_bounds(model, config)
     x0 = None
     if objective == "electrical":
