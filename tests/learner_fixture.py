@@ -1,0 +1,88 @@
+"""A small sweep's rewards and routes, stored bit for bit, so a faster learner can be held to the old one.
+
+``python tests/learner_fixture.py`` (re)writes ``tests/data/learner_fixture.json`` and the configuration
+it ran with, ``tests/data/learner_fixture.toml`` (every key of the sections a learning run reads, so a
+later change of the defaults does not move the fixture). Run it only with an implementation whose
+output is the reference: the fixture was written by the learner before issue 17's speed work.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+
+DATA = Path(__file__).parent / "data"
+FIXTURE_JSON = DATA / "learner_fixture.json"
+FIXTURE_TOML = DATA / "learner_fixture.toml"
+#: The configuration sections a learning run reads (simulator, reward, motors, envelope, check bounds).
+LEARNER_SECTIONS = ("motor", "checks", "electrical", "sim", "reward", "learning")
+#: The sweep: every (learning_rate, trace_decay) pair x 2 runs, plus one accumulating-trace run.
+GRID = {"learning_rate": [0.05, 0.3], "trace_decay": [0.5, 0.8], "epsilon_half_life_episodes": [18000.0]}
+RUNS = 2
+EPISODES = 5000
+BASE_SEED = 7
+
+
+def digest(array: np.ndarray) -> str:
+    """SHA-256 of an array's dtype, shape and bytes."""
+    a = np.ascontiguousarray(array)
+    return hashlib.sha256(f"{a.dtype.str}{a.shape}".encode() + a.tobytes()).hexdigest()
+
+
+def fixture_jobs():
+    """(name, params, trace kind, seed) of every run of the fixture sweep."""
+    from standup.calibration import calibration_jobs
+    from standup.grid import Grid
+
+    grid = Grid({k: tuple(v) for k, v in GRID.items()})
+    jobs = [(job.key, job.params, "replacing", job.seed) for job in calibration_jobs(grid, RUNS, BASE_SEED)]
+    first = jobs[0]
+    return jobs + [(first[0] + "-accumulating", first[1], "accumulating", first[3])]
+
+
+def run_fixture(config: dict) -> dict:
+    """Every fixture run learned with ``config``: its rewards, outcome, route (float hex) and digests."""
+    from standup.calibration import config_with_params
+    from standup.config import overlay
+    from standup.learning import learn
+    from standup.model import SagittalModel
+
+    model = SagittalModel()
+    runs = {}
+    for name, params, kind, seed in fixture_jobs():
+        cfg = overlay(config_with_params(config, params), {"learning": {"trace_kind": kind}})
+        r = learn(model, cfg, seed, episodes=EPISODES)
+        runs[name] = {
+            "seed": seed, "params": params, "trace_kind": kind,
+            "greedy_reward": float(r.greedy_reward).hex(), "greedy_outcome": r.greedy_outcome,
+            "steps_total": int(r.steps_total),
+            "route_q": [[float(v).hex() for v in row] for row in r.greedy_route.q],
+            "episode_rewards": digest(r.episode_rewards), "episode_steps": digest(r.episode_steps),
+            "episode_outcomes": digest(r.episode_outcomes), "q_table": digest(r.q_table)}
+    return runs
+
+
+def fixture_config() -> dict:
+    """The defaults overlaid with the stored learner sections (the configuration the fixture ran with)."""
+    from standup.config import load_config
+
+    return load_config(FIXTURE_TOML)
+
+
+def main() -> None:
+    from standup.config import config_to_toml, load_config
+
+    config = load_config()
+    DATA.mkdir(exist_ok=True)
+    FIXTURE_TOML.write_text("# Written by tests/learner_fixture.py: the learner's sections as the fixture ran them.\n"
+                            + config_to_toml({k: config[k] for k in LEARNER_SECTIONS}))
+    runs = run_fixture(fixture_config())
+    FIXTURE_JSON.write_text(json.dumps({"episodes": EPISODES, "runs": runs}, indent=1) + "\n")
+    print(f"wrote {FIXTURE_JSON} ({len(runs)} runs) and {FIXTURE_TOML}")
+
+
+if __name__ == "__main__":
+    main()
