@@ -76,10 +76,17 @@ def scratch() -> np.ndarray:
     return np.zeros((7, 4))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def link_motion(p, q, v, a, work):
     """Forward pass into ``work``: each link's CoM (x, z) m and its acceleration m/s^2, its angular
     acceleration about +y rad/s^2 (links foot, shank, thigh, trunk), and each joint's (x, z) m."""
+    link_motion_at(p, q, 0, v, 0, a, 0, work)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def link_motion_at(p, q, iq, v, iv, a, ia, work):
+    """``link_motion`` with the joint angles, velocities and accelerations read at offsets ``iq``,
+    ``iv``, ``ia`` of their arrays (so the simulator passes its state vector without making views)."""
     work[W_COM_X, 0] = p[LEVER_X]
     work[W_COM_Z, 0] = p[LEVER_Z]
     work[W_ACC_X, 0] = 0.0
@@ -105,9 +112,9 @@ def link_motion(p, q, v, a, work):
         oaz += -al * rx - w * w * rz
         work[W_JOINT_X, i] = ox
         work[W_JOINT_Z, i] = oz
-        phi -= q[i]
-        w -= v[i]
-        al -= a[i]
+        phi -= q[iq + i]
+        w -= v[iv + i]
+        al -= a[ia + i]
         c = np.cos(phi)
         s = np.sin(phi)
         lx = p[LEVER_X + i + 1]
@@ -121,12 +128,19 @@ def link_motion(p, q, v, a, work):
         work[W_ALPHA, i + 1] = al
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def dynamics(p, q, v, a, tau, com, work):
     """Torques ``tau`` (3,) N m (foot fixed) and CoM ``com`` (2,) m (foot included), written in
     place; returns the ZMP x (m) for the foot as a free-flyer root with zero base motion.
     ``work`` (7, 4) is scratch; afterwards it holds the joint positions (rows W_JOINT_X, W_JOINT_Z)."""
-    link_motion(p, q, v, a, work)
+    return dynamics_at(p, q, 0, v, 0, a, 0, tau, 0, com, 0, work)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def dynamics_at(p, q, iq, v, iv, a, ia, tau, it, com, ic, work):
+    """``dynamics`` with each array read or written from an offset (``iq`` .. ``ic``): the simulator
+    passes its one state vector for all of them, with no array views made in the loop."""
+    link_motion_at(p, q, iq, v, iv, a, ia, work)
     g = p[GRAVITY]
     # Backward pass over links 3..1: subtree force sum(m (acc - g)) and moment about the foot origin.
     fx = 0.0
@@ -141,7 +155,7 @@ def dynamics(p, q, v, a, tau, com, work):
         mo += p[IYY + k] * work[W_ALPHA, k] + work[W_COM_Z, k] * fkx - work[W_COM_X, k] * fkz
         j = k - 1
         # moment about joint j = moment about the origin - (r_j x F)_y; torque along the -y axis
-        tau[j] = -(mo - (work[W_JOINT_Z, j] * fx - work[W_JOINT_X, j] * fz))
+        tau[it + j] = -(mo - (work[W_JOINT_Z, j] * fx - work[W_JOINT_X, j] * fz))
     f0z = p[MASS] * g
     ty = mo - work[W_COM_X, 0] * f0z
     mx = 0.0
@@ -149,8 +163,8 @@ def dynamics(p, q, v, a, tau, com, work):
     for k in range(4):
         mx += p[MASS + k] * work[W_COM_X, k]
         mz += p[MASS + k] * work[W_COM_Z, k]
-    com[0] = mx / p[TOTAL_MASS]
-    com[1] = mz / p[TOTAL_MASS]
+    com[ic] = mx / p[TOTAL_MASS]
+    com[ic + 1] = mz / p[TOTAL_MASS]
     return -ty / (fz + f0z)
 
 

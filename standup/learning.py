@@ -100,7 +100,7 @@ def n_states(lp: np.ndarray) -> int:
 
 
 # -------------------------------------------------------------- compiled
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _next_u64(rng):
     """SplitMix64: advance rng[0] (uint64) and return the next 64-bit output."""
     rng[0] += np.uint64(0x9E3779B97F4A7C15)
@@ -110,19 +110,19 @@ def _next_u64(rng):
     return z ^ (z >> np.uint64(31))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def uniform(rng):
     """A float in [0, 1) with 53 random bits."""
     return float(_next_u64(rng) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def randint(rng, n):
     """An integer in 0..n-1."""
     return int(uniform(rng) * n)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def state_index(lp, x):
     """Discrete state of the simulator state ``x``."""
     na = int(lp[L_NA])
@@ -140,7 +140,7 @@ def state_index(lp, x):
     return ((ia * nk + ik) * nv + va) * nv + vk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def greedy_action(q, s, rng, random_ties):
     """argmax_a Q(s, a); ties broken at random (``random_ties``) or to the lowest action."""
     best = q[s, 0]
@@ -159,7 +159,7 @@ def greedy_action(q, s, rng, random_ties):
     return choice
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _trace_remove(i, keys, values, where, count):
     """Drop trace entry i (swap with the last); returns the new count."""
     where[keys[i]] = -1
@@ -171,14 +171,14 @@ def _trace_remove(i, keys, values, where, count):
     return last
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _trace_clear(keys, where, count):
     for i in range(count):
         where[keys[i]] = -1
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
     """Mark (s, a) visited: replacing sets e = 1 and clears s's other actions; accumulating adds 1."""
     key = s * n_actions + a
@@ -208,7 +208,7 @@ def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
     return count
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, keys, values, where, x, work):
     """Learn episodes ``first``..``last - 1`` in place (Q table, rng, records); returns the steps."""
     n_actions = q.shape[1]
@@ -269,7 +269,7 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def greedy_rollout(p, s, mot, lp, q, rng, x, work, out):
     """Run the greedy policy (ties to the lowest action) from Crouch; ``out`` rows (max_steps + 1,
     15) get q, v, a, tau, zmp, com x, com z per sample. Returns (samples, outcome, reward)."""
@@ -286,7 +286,7 @@ def greedy_rollout(p, s, mot, lp, q, rng, x, work, out):
     return n + 1, outcome, sim.eq5_reward(s, outcome, sim.average_torque(x))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _record(x, out, n):
     for j in range(3):
         out[n, j] = x[sim.X_Q + j]

@@ -186,7 +186,7 @@ def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def hip_command(s, ankle_cmd, knee_cmd):
     """Hip command (rad) that gives the torso its reference pitch (``SagittalModel.upright_hip``)."""
     pitch = 0.0
@@ -199,19 +199,14 @@ def hip_command(s, ankle_cmd, knee_cmd):
     return -(ankle_cmd + knee_cmd) - pitch
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _evaluate(p, x, work):
     """Torques, CoM, ZMP and hip x of the current state into ``x``."""
-    q = x[X_Q:X_Q + 3]
-    v = x[X_V:X_V + 3]
-    a = x[X_A:X_A + 3]
-    tau = x[X_TAU:X_TAU + 3]
-    com = x[X_COM:X_COM + 2]
-    x[X_ZMP] = kernel.dynamics(p, q, v, a, tau, com, work)
+    x[X_ZMP] = kernel.dynamics_at(p, x, X_Q, x, X_V, x, X_A, x, X_TAU, x, X_COM, work)
     x[X_HIP_X] = work[kernel.W_JOINT_X, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def sim_reset(p, s, mot, x, work):
     """Start an episode at rest at Crouch, commands at Crouch (the hip command's rule gives
     Crouch's hip at Crouch, so nothing moves until an action says so)."""
@@ -226,7 +221,7 @@ def sim_reset(p, s, mot, x, work):
     _evaluate(p, x, work)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def sim_step(p, s, mot, x, work, action):
     """Advance the state ``x`` one control step under ``action`` (0..8); returns the outcome code
     (RUNNING, STOOD, FELL, LIMIT or TIMEOUT)."""
@@ -263,7 +258,7 @@ def sim_step(p, s, mot, x, work, action):
     return classify(p, s, x)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def classify(p, s, x):
     """Outcome of the current state: LIMIT (position limit or torque-speed envelope), FELL, STOOD,
     TIMEOUT (in that order) or RUNNING."""
@@ -290,7 +285,7 @@ def classify(p, s, x):
     return RUNNING
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def envelope_usage(s, x):
     """Largest |tau| / stall + |qd| / no-load speed over the three joints (dimensionless; <= 1 inside
     the torque-speed envelope, ``TorqueSpeedEnvelope.usage``)."""
@@ -301,7 +296,7 @@ def envelope_usage(s, x):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def average_torque(x):
     """Mean over the episode's steps of the step's torque (N m): the summed |tau| of the three
     joints ([reward] torque_measure = "sum") or their mean ("mean")."""
@@ -310,7 +305,7 @@ def average_torque(x):
     return x[X_TORQUE_SUM] / x[X_STEPS]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def eq5_reward(s, outcome, avg_torque):
     """The paper's Eq. 5: fail on a limit or a fall, stand - w * average torque on standing still at
     Stand, the time-out value at time-out, 0 while the episode runs."""
