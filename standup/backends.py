@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import multiprocessing
 import os
+import pickle
 from typing import Any, Callable, Iterable, Iterator
 
 from standup.exceptions import InputError
@@ -20,6 +22,18 @@ def local_cores() -> int:
         return os.cpu_count() or 1
 
 
+class Done:
+    """A finished (or deferred) result with the interface of a pending one: ``result()``."""
+
+    def __init__(self, compute: Callable[[], Any]):
+        self._compute, self._value, self._done = compute, None, False
+
+    def result(self) -> Any:
+        if not self._done:
+            self._value, self._done = self._compute(), True
+        return self._value
+
+
 class InProcessBackend:
     """Runs every job in this process, one after the other (what one local worker means)."""
 
@@ -30,44 +44,86 @@ class InProcessBackend:
         for job in jobs:
             yield job, task(payload, job)
 
+    def submit(self, fn: Callable, *args) -> Done:
+        """``fn(*args)``, run when its result is asked for (one process: nothing runs beside the caller)."""
+        return Done(lambda: fn(*args))
+
     def close(self) -> None:
         pass
 
 
-# The task and payload a local worker process was started with (set by _init_worker).
-_WORKER_TASK: Callable | None = None
-_WORKER_PAYLOAD: Any = None
+#: Environment of local worker processes: one thread each for the numeric libraries (the workers
+#: themselves are the parallelism; a BLAS pool per worker would only compete for the same cores).
+WORKER_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+# Payloads a local worker process has received, by digest (each unpickled once per worker).
+_WORKER_PAYLOADS: dict[str, Any] = {}
 
 
-def _init_worker(task: Callable, payload: Any) -> None:
-    global _WORKER_TASK, _WORKER_PAYLOAD
-    _WORKER_TASK, _WORKER_PAYLOAD = task, payload
+def _start_worker(prepare: Callable | None) -> None:
+    if prepare is not None:
+        prepare()
 
 
-def _run_in_worker(job):
-    return job, _WORKER_TASK(_WORKER_PAYLOAD, job)
+def _run_in_worker(item):
+    task, digest, blob, job = item
+    payload = _WORKER_PAYLOADS.get(digest)
+    if payload is None:
+        payload = _WORKER_PAYLOADS[digest] = pickle.loads(blob)
+    return job, task(payload, job)
+
+
+def _call(fn: Callable, args: tuple):
+    return fn(*args)
 
 
 class ProcessPoolBackend:
-    """Runs jobs in ``workers`` fresh (spawned) local processes; each receives the payload once."""
+    """Runs jobs in ``workers`` spawned local processes, started once and kept until ``close`` (every
+    stage that uses this backend shares them); ``prepare()`` runs once in each worker as it starts
+    (e.g. to load compiled code). A stage's payload travels pickled with its jobs and is unpickled
+    once per worker."""
 
     name = "local"
 
-    def __init__(self, workers: int):
+    def __init__(self, workers: int, prepare: Callable | None = None):
         if workers < 1:
             raise InputError("--workers", f"must be at least 1, not {workers}")
         self.workers = workers
+        self.prepare = prepare
         self._pool = None
 
+    def start(self) -> "ProcessPoolBackend":
+        """Start the worker processes now (otherwise the first job starts them)."""
+        if self._pool is None:
+            context = multiprocessing.get_context("spawn")
+            saved = {k: os.environ.get(k) for k in WORKER_THREAD_ENV}
+            os.environ.update({k: v for k, v in WORKER_THREAD_ENV.items() if saved[k] is None})
+            try:
+                self._pool = context.Pool(self.workers, initializer=_start_worker, initargs=(self.prepare,))
+            finally:
+                for k, v in saved.items():
+                    if v is None:
+                        os.environ.pop(k, None)
+        return self
+
     def map_unordered(self, task: Callable, payload: Any, jobs: Iterable) -> Iterator[tuple[Any, Any]]:
-        context = multiprocessing.get_context("spawn")
-        self._pool = context.Pool(self.workers, initializer=_init_worker, initargs=(task, payload))
+        self.start()
+        blob = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
+        digest = hashlib.sha256(blob).hexdigest()
+        items = [(task, digest, blob, job) for job in jobs]
+        finished = False
         try:
-            yield from self._pool.imap_unordered(_run_in_worker, list(jobs), chunksize=1)
-            self._pool.close()
-            self._pool.join()
+            yield from self._pool.imap_unordered(_run_in_worker, items, chunksize=1)
+            finished = True
         finally:
-            self._stop_pool()
+            if not finished:  # stopped early (an error, Ctrl-C): drop the unfinished jobs with their workers
+                self._stop_pool()
+
+    def submit(self, fn: Callable, *args):
+        """Start ``fn(*args)`` on a worker; ``.result()`` waits for it (and raises what it raised)."""
+        self.start()
+        pending = self._pool.apply_async(_call, (fn, args))
+        return _Pending(pending.get)
 
     def _stop_pool(self) -> None:
         if self._pool is not None:
@@ -78,6 +134,14 @@ class ProcessPoolBackend:
     def close(self) -> None:
         """Stop the worker processes (unfinished jobs are dropped; finished ones were already yielded)."""
         self._stop_pool()
+
+
+class _Pending:
+    def __init__(self, get: Callable[[], Any]):
+        self._get = get
+
+    def result(self) -> Any:
+        return self._get()
 
 
 def _ray_run(task: Callable, payload: Any, job):
@@ -107,7 +171,13 @@ class RayBackend:
             self._connected_here = True
         self.workers = int(ray.cluster_resources().get("CPU", 1))
         self._remote = ray.remote(num_cpus=1, max_retries=0)(_ray_run)
+        self._remote_call = ray.remote(num_cpus=1, max_retries=0)(_call)
         self._pending: list = []
+
+    def submit(self, fn: Callable, *args):
+        """Start ``fn(*args)`` as a task on the cluster; ``.result()`` waits for it."""
+        ref = self._remote_call.remote(fn, args)
+        return _Pending(lambda: self._ray.get(ref))
 
     def map_unordered(self, task: Callable, payload: Any, jobs: Iterable) -> Iterator[tuple[Any, Any]]:
         ray = self._ray
@@ -153,16 +223,18 @@ def _check_reachable(address: str, timeout_s: float = 5.0) -> None:
         raise InputError(f"--address {address}", f"no Ray cluster answers there ({exc.strerror or exc})") from None
 
 
-def make_backend(name: str = "local", workers: int | None = None, address: str | None = None):
+def make_backend(name: str = "local", workers: int | None = None, address: str | None = None,
+                 prepare: Callable | None = None):
     """A backend by name: ``local`` (``workers`` processes, default all local cores; 1 runs in this
-    process) or ``ray`` (the cluster at ``address``)."""
+    process) or ``ray`` (the cluster at ``address``). ``prepare()`` runs once in each local worker
+    process as it starts."""
     if name == "local":
         if address is not None:
             raise InputError("--address", "only applies to --backend ray")
         workers = local_cores() if workers is None else int(workers)
         if workers < 1:
             raise InputError("--workers", f"must be at least 1, not {workers}")
-        return InProcessBackend() if workers == 1 else ProcessPoolBackend(workers)
+        return InProcessBackend() if workers == 1 else ProcessPoolBackend(workers, prepare)
     if name == "ray":
         if workers is not None:
             raise InputError("--workers", "does not apply to --backend ray (the cluster's CPUs decide)")

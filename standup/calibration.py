@@ -99,6 +99,22 @@ def _worker_model(payload: dict):
     return _MODELS[digest]
 
 
+def prepare_learning_worker() -> None:
+    """Load the learner's compiled code once in a fresh worker process (numba's cache, or a compile),
+    so that no run pays for it."""
+    from standup.config import load_config
+    from standup.learning import warm_up
+    from standup.model import SagittalModel
+
+    warm_up(SagittalModel(), load_config())
+
+
+def open_backend(backend: str = "local", workers: int | None = None, address: str | None = None):
+    """A backend for learning runs, its local workers prepared by ``prepare_learning_worker``; pass it as
+    ``engine`` to several stages to share one worker pool (the caller closes it)."""
+    return make_backend(backend, workers, address, prepare=prepare_learning_worker)
+
+
 def learning_task(payload: dict, job: Job) -> dict:
     """One learning run (in a worker): the learner with ``job.params`` and ``job.seed``.
 
@@ -210,7 +226,8 @@ def calibration_csv_text(records: list[dict]) -> str:
 
 def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, out_dir: str | Path = ".",
                     workers: int | None = None, backend: str = "local", address: str | None = None,
-                    progress: bool = True, task: Callable = learning_task, payload: Any = None) -> CalibrationResult:
+                    progress: bool = True, task: Callable = learning_task, payload: Any = None,
+                    engine=None) -> CalibrationResult:
     """The calibration sweep: every set of ``grid`` learned ``runs`` times (default
     ``config["calibration"]["runs"]``), each set scored by its mean final reward.
 
@@ -218,6 +235,8 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
     ``calibration.csv``, ``best_params.json``, ``config.toml``, ``grid.toml``. Started again with the same
     arguments it runs only what is missing; a directory made with other arguments is refused (InputError).
     ``task``/``payload`` replace the learning run (for tests and other callers of the sweep machinery).
+    ``engine``: an open backend (``open_backend``) to run on, left open; by default one is opened from
+    ``workers``/``backend``/``address`` and closed at the end.
     """
     runs = int(config["calibration"]["runs"] if runs is None else runs)
     if runs < 1:
@@ -229,7 +248,9 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
     out_dir = Path(out_dir)
     store = RunStore(out_dir, description)
-    engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
+    own = engine is None
+    if own:  # before anything is written: a bad address writes nothing
+        engine = open_backend(backend, workers, address)
     try:
         store.open()
         atomic_write_text(out_dir / "config.toml", config_to_toml(config))
@@ -238,7 +259,8 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
         outcome = run_sweep(store, jobs, engine, task, payload, on_result=run_record,
                             progress="calibrate" if progress else False)
     finally:
-        engine.close()
+        if own:
+            engine.close()
     records = list(outcome.records.values())
     ranking = rank_sets(grid, records, runs)
     best = ranking[0]
@@ -322,7 +344,7 @@ def pick_winner(records: list[dict]) -> dict:
 def run_best(model, config: dict, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
              workers: int | None = None, backend: str = "local", address: str | None = None,
              progress: bool = True, calibrated_with: str | None = None, task: Callable = learning_task,
-             payload: Any = None) -> BestResult:
+             payload: Any = None, engine=None) -> BestResult:
     """Learn ``runs`` times (default ``config["calibration"]["best_runs"]``) with ``params`` and keep the
     run with the highest reward.
 
@@ -330,6 +352,7 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
     it finishes), ``best_runs.csv`` (every reward), ``best.json`` (summary) and ``winner/`` (the winning
     run's outputs, as ``standup learn`` writes them). Resumes like ``run_calibration``.
     ``calibrated_with``: the config fingerprint recorded in best_params.json (a mismatch adds a warning).
+    ``engine``: an open backend to run on, left open (as for ``run_calibration``).
     """
     runs = int(config["calibration"]["best_runs"] if runs is None else runs)
     if runs < 1:
@@ -350,14 +373,17 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
             _replace_dir(run_dir, lambda tmp: [(tmp / name).write_bytes(data) for name, data in summary["files"].items()])
         return run_record(job, summary)
 
-    engine = make_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
+    own = engine is None
+    if own:  # before anything is written: a bad address writes nothing
+        engine = open_backend(backend, workers, address)
     try:
         store.open()
         atomic_write_text(out_dir / "config.toml", config_to_toml(run_config))
         outcome = run_sweep(store, best_jobs(params, runs, base_seed), engine, task, payload, on_result,
                             progress="best" if progress else False)
     finally:
-        engine.close()
+        if own:
+            engine.close()
     records = list(outcome.records.values())
     winner = pick_winner(records)
     winner_dir = out_dir / WINNER_DIR

@@ -24,12 +24,31 @@ from numba import njit
 from standup import kernel, sim
 from standup.exceptions import InputError
 from standup.motor import MotorModel
+from standup.param_vector import Field, VectorLayout
 from standup.route import Route
 
-# Learning parameter vector layout (float64).
-L_ALPHA, L_LAMBDA, L_GAMMA, L_EPS0, L_EPS_HALF, L_EPS_MIN, L_CUTOFF, L_REPLACING = range(8)
-L_ANGLE_BIN, L_VEL_BIN, L_ANKLE_LO, L_KNEE_LO, L_NA, L_NK, L_NV, L_VHALF = range(8, 16)
-N_LEARN = 16
+#: The learner's parameter vector (float64), in this order: each field's name is its index constant in
+#: this module (L_ALPHA, ...; N_LEARN the length); a dotted key says which configuration value it copies,
+#: the binning fields are derived by ``learning_params`` from the model's limits and several keys.
+LEARN_FIELDS = VectorLayout((
+    Field("L_ALPHA", "learning.learning_rate"),
+    Field("L_LAMBDA", "learning.trace_decay"),
+    Field("L_GAMMA", "learning.discount"),
+    Field("L_EPS0", "learning.epsilon_start"),
+    Field("L_EPS_HALF", "learning.epsilon_half_life_episodes"),
+    Field("L_EPS_MIN", "learning.epsilon_min"),
+    Field("L_CUTOFF", "learning.trace_cutoff"),
+    Field("L_REPLACING", "learning.trace_kind", codes={"replacing": 1.0, "accumulating": 0.0}),
+    Field("L_ANGLE_BIN", "learning.angle_bin_rad"),
+    Field("L_VEL_BIN", "learning.velocity_bin_rad_s"),
+    Field("L_ANKLE_LO"),  # lowest ankle angle of the bins, rad
+    Field("L_KNEE_LO"),
+    Field("L_NA"),  # ankle, knee angle bins; velocity bins per joint; velocity bins either side of 0
+    Field("L_NK"),
+    Field("L_NV"),
+    Field("L_VHALF"),
+))
+globals().update(LEARN_FIELDS.constants("N_LEARN"))
 
 OUTCOME_NAMES = sim.OUTCOMES  # index = outcome code
 
@@ -59,26 +78,14 @@ class LearningResult:
 # ------------------------------------------------------------------ layout
 def learning_params(model, config: dict) -> np.ndarray:
     """The learner's parameter vector (binning from the model's limits and the config)."""
-    ln, rw = config["learning"], config["reward"]
-    p = np.zeros(N_LEARN)
-    p[L_ALPHA] = ln["learning_rate"]
-    p[L_LAMBDA] = ln["trace_decay"]
-    p[L_GAMMA] = ln["discount"]
-    p[L_EPS0] = ln["epsilon_start"]
-    p[L_EPS_HALF] = ln["epsilon_half_life_episodes"]
-    p[L_EPS_MIN] = ln["epsilon_min"]
-    p[L_CUTOFF] = ln["trace_cutoff"]
-    p[L_REPLACING] = 1.0 if ln["trace_kind"] == "replacing" else 0.0
+    ln = config["learning"]
     abin, vbin = ln["angle_bin_rad"], ln["velocity_bin_rad_s"]
-    p[L_ANGLE_BIN], p[L_VEL_BIN] = abin, vbin
-    tol = rw["limit_tolerance_rad"]
+    tol = config["reward"]["limit_tolerance_rad"]
     lo, hi = model.limits.lower - tol, model.limits.upper + tol
-    p[L_ANKLE_LO], p[L_KNEE_LO] = lo[0], lo[1]
-    p[L_NA] = max(1, math.ceil((hi[0] - lo[0]) / abin))
-    p[L_NK] = max(1, math.ceil((hi[1] - lo[1]) / abin))
     half = max(0, math.ceil(velocity_range(model, config) / vbin - 0.5))
-    p[L_VHALF] = half
-    p[L_NV] = 2 * half + 1
+    p = LEARN_FIELDS.pack(config, {
+        "L_ANKLE_LO": lo[0], "L_KNEE_LO": lo[1], "L_NA": max(1, math.ceil((hi[0] - lo[0]) / abin)),
+        "L_NK": max(1, math.ceil((hi[1] - lo[1]) / abin)), "L_NV": 2 * half + 1, "L_VHALF": half})
     if n_states(p) > ln["max_states"]:
         raise InputError("[learning]", f"angle_bin_rad, velocity_bin_rad_s and velocity_range_fraction make "
                          f"{n_states(p)} states, more than max_states = {ln['max_states']}")
@@ -160,46 +167,47 @@ def greedy_action(q, s, rng, random_ties):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _trace_remove(i, keys, values, where, count):
-    """Drop trace entry i (swap with the last); returns the new count."""
-    where[keys[i]] = -1
+def _trace_remove(i, keys, values, count):
+    """Drop trace entry i (the last entry takes its place); returns the new count."""
     last = count - 1
     if i != last:
         keys[i] = keys[last]
         values[i] = values[last]
-        where[keys[i]] = i
     return last
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _trace_clear(keys, where, count):
-    for i in range(count):
-        where[keys[i]] = -1
-    return 0
+def _trace_visit(s, a, n_actions, replacing, keys, values, count):
+    """Mark (s, a) visited: replacing sets e = 1 and clears s's other actions; accumulating adds 1.
 
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
-    """Mark (s, a) visited: replacing sets e = 1 and clears s's other actions; accumulating adds 1."""
+    The live entries are found by a scan of the short list (no index over the Q table): replacing
+    traces hold at most one entry per state, since a visit clears the state's other actions."""
     key = s * n_actions + a
+    i = -1
     if replacing:
-        for b in range(n_actions):
-            if b != a:
-                other = where[s * n_actions + b]
-                if other >= 0:
-                    count = _trace_remove(other, keys, values, where, count)
-    i = where[key]
+        first = s * n_actions
+        for k in range(count):
+            if first <= keys[k] < first + n_actions:
+                if keys[k] == key:
+                    i = k
+                else:
+                    count = _trace_remove(k, keys, values, count)
+                break
+    else:
+        for k in range(count):
+            if keys[k] == key:
+                i = k
+                break
     if i < 0:
         if count == keys.shape[0]:  # full: drop the weakest entry
             weakest = 0
             for k in range(1, count):
                 if values[k] < values[weakest]:
                     weakest = k
-            count = _trace_remove(weakest, keys, values, where, count)
+            count = _trace_remove(weakest, keys, values, count)
         i = count
         keys[i] = key
         values[i] = 0.0
-        where[key] = i
         count += 1
     if replacing:
         values[i] = 1.0
@@ -209,7 +217,7 @@ def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
 
 
 @njit(cache=True, error_model="numpy")
-def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, keys, values, where, x, work):
+def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, keys, values, x, work):
     """Learn episodes ``first``..``last - 1`` in place (Q table, rng, records); returns the steps."""
     n_actions = q.shape[1]
     alpha = lp[L_ALPHA]
@@ -231,13 +239,13 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
         outcome = sim.RUNNING
         while True:
             outcome = sim.sim_step(p, s, mot, x, work, action)
-            count = _trace_visit(state, action, n_actions, replacing, keys, values, where, count)
+            count = _trace_visit(state, action, n_actions, replacing, keys, values, count)
             if outcome != sim.RUNNING:
                 reward = sim.eq5_reward(s, outcome, sim.average_torque(x))
                 delta = reward - q[state, action]
                 for i in range(count):
                     flat[keys[i]] += alpha * delta * values[i]
-                count = _trace_clear(keys, where, count)
+                count = 0
                 rewards[episode] = reward
                 break
             state2 = state_index(lp, x)
@@ -256,11 +264,11 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
                 while i < count:
                     values[i] *= decay
                     if values[i] < cutoff:
-                        count = _trace_remove(i, keys, values, where, count)
+                        count = _trace_remove(i, keys, values, count)
                     else:
                         i += 1
             else:  # exploratory: Watkins cuts the traces
-                count = _trace_clear(keys, where, count)
+                count = 0
             state = state2
             action = action2
         steps[episode] = int(x[sim.X_STEPS])
@@ -313,13 +321,12 @@ class Learner:
         cap = trace_capacity(config)
         self.keys = np.zeros(cap, dtype=np.int64)
         self.values = np.zeros(cap)
-        self.where = np.full(self.q.size, -1, dtype=np.int32)
         self.x = np.zeros(sim.N_STATE)
         self.work = kernel.scratch()
 
     def run(self, first: int, last: int, rewards, steps, outcomes) -> int:
         return int(run_episodes(self.p, self.s, self.mot, self.lp, self.q, self.rng, first, last, rewards,
-                                steps, outcomes, self.keys, self.values, self.where, self.x, self.work))
+                                steps, outcomes, self.keys, self.values, self.x, self.work))
 
     def rollout(self):
         out = np.zeros((int(self.s[sim.MAX_STEPS]) + 1, 15))

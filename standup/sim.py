@@ -31,40 +31,47 @@ from standup import kernel
 from standup.envelope import TorqueSpeedEnvelope
 from standup.exceptions import InputError
 from standup.motor import MAX_STEP_S, MIN_STEP_S, MotorModel
+from standup.param_vector import Field, VectorLayout
 
 N_ACTIONS = 9
 #: Outcome codes of ``sim_step`` and their names.
 RUNNING, STOOD, FELL, LIMIT, TIMEOUT = 0, 1, 2, 3, 4
 OUTCOMES = ("running", "stood", "fell", "limit", "timeout")
 
-# Simulator parameter vector layout (float64).
-DT = 0
-DV = 1
-VCMD_MAX = 2     # 2: ankle, knee commanded-velocity clips, rad/s
-MAX_STEPS = 30    # control steps until the time-out
-LOWER = 4        # 3
-UPPER = 7        # 3
-LIMIT_TOL = 10
-STAND_Q = 11     # 3
-CROUCH_Q = 14    # 3
-PITCH_CROUCH = 17
-PITCH_STAND = 18
-TORSO_BLEND = 19  # 1.0 blend, 0.0 upright
-STAND_TOL = 20
-STILL_V = 21
-FALL_BY_HIP = 22  # 1.0 hip criterion, 0.0 ZMP
-ZMP_MARGIN = 23
-HIP_OVERHANG = 24
-R_FAIL = 25
-R_STAND = 26
-R_TIMEOUT = 27
-TORQUE_W = 28
-RAMP = 29         # 1.0 the command ramps over the step (exact FOH), 0.0 staircase (ZOH)
-ENV_STALL = 31    # joint stall torque of the torque-speed envelope, N m
-ENV_NO_LOAD = 32  # joint no-load speed of the envelope, rad/s
-ENV_ON = 33       # 1.0 leaving the envelope is a limit, 0.0 not checked
-TORQUE_SCALE = 34  # per-step torque = TORQUE_SCALE * sum |tau|: 1 "sum", 1/3 "mean"
-N_SIM = 35
+#: The simulator's parameter vector (float64), in this order: each field's name is its index constant
+#: in this module (DT, DV, ...; N_SIM the length), a dotted key says which configuration value it copies,
+#: the others are derived by ``sim_params`` from the model and several keys.
+SIM_FIELDS = VectorLayout((
+    Field("DT", "sim.control_dt_s"),
+    Field("DV", "sim.velocity_increment_rad_s"),
+    Field("VCMD_MAX", size=2),  # ankle, knee commanded-velocity clips, rad/s
+    Field("MAX_STEPS"),  # control steps until the time-out
+    Field("LOWER", size=3),  # position range left as "limit", rad
+    Field("UPPER", size=3),
+    Field("LIMIT_TOL"),
+    Field("STAND_Q", size=3),
+    Field("CROUCH_Q", size=3),
+    Field("PITCH_CROUCH"),
+    Field("PITCH_STAND"),
+    Field("TORSO_BLEND", "sim.torso_pitch", codes={"blend": 1.0, "upright": 0.0}),
+    Field("STAND_TOL", "reward.stand_tolerance_rad"),
+    Field("STILL_V", "reward.still_velocity_rad_s"),
+    Field("FALL_BY_HIP", "sim.fall_criterion", codes={"hip": 1.0, "zmp": 0.0}),
+    Field("ZMP_MARGIN", "sim.zmp_margin_m"),
+    Field("HIP_OVERHANG", "sim.hip_overhang_m"),
+    Field("R_FAIL", "reward.fail"),
+    Field("R_STAND", "reward.stand"),
+    Field("R_TIMEOUT", "reward.timeout"),
+    Field("TORQUE_W", "reward.torque_weight"),
+    # "ramp": the command ramps over the step (exact FOH); "step": a staircase (ZOH)
+    Field("RAMP", "sim.command_hold", codes={"ramp": 1.0, "step": 0.0}),
+    Field("ENV_STALL"),  # joint stall torque of the torque-speed envelope, N m
+    Field("ENV_NO_LOAD"),  # joint no-load speed of the envelope, rad/s
+    Field("ENV_ON", "sim.torque_speed_limit"),  # leaving the envelope is a limit
+    # per-step torque = TORQUE_SCALE * sum |tau|
+    Field("TORQUE_SCALE", "reward.torque_measure", codes={"sum": 1.0, "mean": 1.0 / 3.0}),
+))
+globals().update(SIM_FIELDS.constants("N_SIM"))
 
 # Simulator state vector layout (float64).
 X_Q = 0          # 3 joint angles, rad
@@ -131,35 +138,16 @@ def command_velocity_limits(model, config: dict) -> np.ndarray:
 def sim_params(model, config: dict) -> np.ndarray:
     """The simulator's parameter vector from a ``SagittalModel`` and a full configuration."""
     check_sim_config(config)
-    sim, reward = config["sim"], config["reward"]
-    dt = sim["control_dt_s"]
-    s = np.zeros(N_SIM)
-    s[DT] = dt
-    s[DV] = sim["velocity_increment_rad_s"]
-    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config)
-    s[MAX_STEPS] = max(1, int(round(sim["episode_timeout_s"] / dt)))
-    s[LOWER:LOWER + 3], s[UPPER:UPPER + 3], s[LIMIT_TOL] = position_limits(model, config)
+    dt = config["sim"]["control_dt_s"]
+    lower, upper, tolerance = position_limits(model, config)
     crouch, stand = model.posture("crouch"), model.posture("stand")
-    s[STAND_Q:STAND_Q + 3] = stand
-    s[CROUCH_Q:CROUCH_Q + 3] = crouch
-    s[PITCH_CROUCH] = model.torso_pitch(crouch)
-    s[PITCH_STAND] = model.torso_pitch(stand)
-    s[TORSO_BLEND] = 1.0 if sim["torso_pitch"] == "blend" else 0.0
-    s[STAND_TOL] = reward["stand_tolerance_rad"]
-    s[STILL_V] = reward["still_velocity_rad_s"]
-    s[FALL_BY_HIP] = 1.0 if sim["fall_criterion"] == "hip" else 0.0
-    s[ZMP_MARGIN] = sim["zmp_margin_m"]
-    s[HIP_OVERHANG] = sim["hip_overhang_m"]
-    s[R_FAIL] = reward["fail"]
-    s[R_STAND] = reward["stand"]
-    s[R_TIMEOUT] = reward["timeout"]
-    s[TORQUE_W] = reward["torque_weight"]
-    s[RAMP] = 1.0 if sim["command_hold"] == "ramp" else 0.0
     envelope = TorqueSpeedEnvelope.from_config(config)
-    s[ENV_STALL], s[ENV_NO_LOAD] = envelope.stall_torque_nm, envelope.no_load_speed_rad_s
-    s[ENV_ON] = 1.0 if sim["torque_speed_limit"] else 0.0
-    s[TORQUE_SCALE] = 1.0 if reward["torque_measure"] == "sum" else 1.0 / 3.0
-    return s
+    return SIM_FIELDS.pack(config, {
+        "VCMD_MAX": command_velocity_limits(model, config),
+        "MAX_STEPS": max(1, int(round(config["sim"]["episode_timeout_s"] / dt))),
+        "LOWER": lower, "UPPER": upper, "LIMIT_TOL": tolerance, "STAND_Q": stand, "CROUCH_Q": crouch,
+        "PITCH_CROUCH": model.torso_pitch(crouch), "PITCH_STAND": model.torso_pitch(stand),
+        "ENV_STALL": envelope.stall_torque_nm, "ENV_NO_LOAD": envelope.no_load_speed_rad_s})
 
 
 def ramp_matrix(a_cont: np.ndarray, b_cont: np.ndarray, dt_s: float) -> np.ndarray:
