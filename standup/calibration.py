@@ -76,7 +76,7 @@ def make_payload(model, config: dict, with_outputs: bool) -> dict:
 _MODELS: dict[str, Any] = {}
 
 
-def _worker_model(payload: dict):
+def worker_model(payload: dict):
     """The SagittalModel of the payload, built once per worker process (from the original path when this
     machine has the same file, else from the shipped text in a temporary folder)."""
     digest = payload["model_digest"]
@@ -121,7 +121,7 @@ def learning_task(payload: dict, job: Job) -> dict:
     Returns the run's summary; with ``payload["with_outputs"]`` also its output files (``files``)."""
     from standup.learning import learn
 
-    model = _worker_model(payload)
+    model = worker_model(payload)
     config = config_with_params(payload["config"], job.params)
     cpu_start = time.process_time()
     result = learn(model, config, job.seed)

@@ -37,6 +37,12 @@ def solve_optimal_route(model, config: dict, duration_s: float, progress: bool =
     return _SOLVED[key]
 
 
+def remember_optimal_route(model, config: dict, duration_s: float, route: Route) -> None:
+    """Record a route solved elsewhere (a worker) as this process's solution for ``model``, ``config``
+    and ``duration_s``, so ``solve_optimal_route`` does not solve it again."""
+    _SOLVED[_cache_key(model, config, duration_s)] = route
+
+
 def optimal_motion(spec: str | Path, model, config: dict, progress: bool = False, notes: list | None = None):
     """The optimum as a Motion for ``write_comparison``: ``spec`` "auto" solves it for the compared
     routines' duration (``[evaluation] routine_duration_s``), a path reads a route CSV written by

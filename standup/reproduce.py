@@ -54,33 +54,44 @@ class ReproduceResult:
 
 
 def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False, workers: int | None = None,
-                  backend: str = "local", progress: bool = True) -> ReproduceResult:
+                  backend: str = "local", progress: bool = True, address: str | None = None) -> ReproduceResult:
     """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
     stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
-    (``quick`` applies ``[reproduce.quick]``). Everything goes under ``out_dir``."""
-    from standup.calibration import config_fingerprint, run_best, run_calibration
+    (``quick`` applies ``[reproduce.quick]``). Everything goes under ``out_dir``.
+
+    One backend (``workers`` local processes, or the Ray cluster at ``address``) runs every stage: the
+    energy optimum (solved on a worker while the sweep runs), the calibration, the best of N and the
+    evaluation of the best-of-N runs."""
+    from standup.calibration import open_backend
+
+    out = Path(out_dir)
+    cfg = quick_config(config) if quick else config
+    engine = open_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
+    try:
+        return _reproduce_on(engine, model, cfg, out, quick, progress)
+    finally:
+        engine.close()
+
+
+def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bool) -> ReproduceResult:
+    from standup.calibration import config_fingerprint, make_payload, run_best, run_calibration
     from standup.grid import grid_from_mapping
 
     start = time.perf_counter()
     cpu_start = time.process_time()
-    out = Path(out_dir)
-    cfg = quick_config(config) if quick else config
     atomic_write_text(out / "config.toml", config_to_toml(cfg))
     learn_cfg = {k: v for k, v in cfg.items() if k not in EVALUATION_SECTIONS}
     grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
-    cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", workers=workers, backend=backend,
-                          progress=progress)
-    best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", workers=workers, backend=backend,
-                    progress=progress, calibrated_with=config_fingerprint(learn_cfg))
+    evaluation_payload = {**make_payload(model, cfg, with_outputs=False)}
+    optimum = engine.submit(optimum_task, evaluation_payload)  # first in the queue: beside the sweep's runs
+    cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", progress=progress, engine=engine)
+    best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", progress=progress,
+                    calibrated_with=config_fingerprint(learn_cfg), engine=engine)
     notes = list(best.warnings)
-    from standup.calibration import config_with_params
-    from standup.run_spread import best_spread
-
-    stock = stock_motion(model, cfg)
     from standup.energy import evaluate_motion
 
-    spread_rows, spread = best_spread(best, model, cfg, config_with_params(learn_cfg, best.params),
-                                      evaluate_motion(model, stock, cfg).metrics)
+    stock = stock_motion(model, cfg)
+    spread_rows, spread = spread_on(engine, evaluation_payload, best, evaluate_motion(model, stock, cfg).metrics)
     atomic_write_json(out / "best_spread.json", {"summary": spread, "runs": spread_rows})
     winner, result, routine, paper_pick = select_winner(model, cfg, learn_cfg, best, notes)
     if result.greedy_outcome != "stood":
@@ -93,11 +104,14 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     write_route_csv(out / "route_learned.csv", learned)
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
-    from standup.optimal_column import optimal_motion
-
+    optimal = optimal_from_worker(optimum.result(), model, cfg, notes)
+    mujoco_pending = None
+    if engine.name == "local" and engine.workers > 1:  # its workers write to this disk: beside the comparison
+        mujoco_pending = engine.submit(mujoco_task, evaluation_payload, routine, out / "simulate",
+                                       optimum.result()[0])
     ev_a, ev_b, metrics = write_comparison(out / "evaluation", model, cfg, motion, stock,
                                            header="# Evaluation: the learned 4 s routine against the stock routine",
-                                           optimal=optimal_motion("auto", model, cfg, progress=progress, notes=notes))
+                                           optimal=optimal)
     notes += balance_notes(ev_a.metrics, learned.duration_s, routine.duration_s)
     wall = time.perf_counter() - start
     worker_cpu = sum(r.get("cpu_s", 0.0) for r in (*cal.records, *best.records))
@@ -118,11 +132,80 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
     }
     from standup.simulate_column import mujoco_column, mujoco_markdown  # issue 16; runs without mujoco (a note)
 
-    column = mujoco_column(model, cfg, routine, out / "simulate", notes)
+    if mujoco_pending is not None:
+        column, column_notes = mujoco_pending.result()
+        notes += column_notes
+    else:
+        column = mujoco_column(model, cfg, routine, out / "simulate", notes)
     metrics = {**metrics, "protocol": summary, "best_spread": spread, "paper": paper_results(), "mujoco": column}
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_text(out / "report.md", reproduce_markdown(metrics, summary) + "\n" + mujoco_markdown(column))
     return ReproduceResult(out, best.params, winner["reward"], result.greedy_outcome, metrics, wall, notes)
+
+
+def optimum_task(payload: dict) -> tuple:
+    """(the energy-optimal route of the routine's duration, or None; notes), solved in a worker as
+    ``standup.optimal_column.optimal_motion`` "auto" solves it."""
+    from standup.calibration import worker_model
+    from standup.optimal_column import optimal_motion, solve_optimal_route
+
+    model, cfg, notes = worker_model(payload), payload["config"], []
+    if optimal_motion("auto", model, cfg, progress=False, notes=notes) is None:
+        return None, notes
+    return solve_optimal_route(model, cfg, cfg["evaluation"]["routine_duration_s"]), notes  # solved just now
+
+
+def optimal_from_worker(solved: tuple, model, cfg: dict, notes: list[str]):
+    """The optimum as a Motion for the comparison from ``optimum_task``'s answer (None when it did not
+    solve; its notes join ``notes``, once)."""
+    from standup.optimal_column import optimal_motion, remember_optimal_route
+
+    route, solved_notes = solved
+    notes += [n for n in solved_notes if n not in notes]
+    if route is None:
+        return None
+    remember_optimal_route(model, cfg, cfg["evaluation"]["routine_duration_s"], route)
+    return optimal_motion("auto", model, cfg, notes=notes)
+
+
+def mujoco_task(payload: dict, routine, out_dir, optimal_route) -> tuple:
+    """(the MuJoCo column, its notes), simulated in a local worker (``standup.simulate_column.mujoco_column``)."""
+    from standup.calibration import worker_model
+    from standup.optimal_column import remember_optimal_route
+    from standup.simulate_column import mujoco_column
+
+    model, cfg, notes = worker_model(payload), payload["config"], []
+    if optimal_route is not None:
+        remember_optimal_route(model, cfg, cfg["evaluation"]["routine_duration_s"], optimal_route)
+    return mujoco_column(model, cfg, routine, out_dir, notes), notes
+
+
+def spread_task(payload: dict, job: tuple) -> dict:
+    """One best-of-N run's spread row (``standup.run_spread.evaluate_run``), in a worker; ``job`` is
+    (record, route times, route angles)."""
+    from standup.calibration import worker_model
+    from standup.route import Route
+    from standup.run_spread import evaluate_run
+
+    record, t, q = job
+    return evaluate_run(Route(t, q), record, worker_model(payload), payload["config"], payload["stock_metrics"])
+
+
+def spread_on(engine, payload: dict, best, stock_metrics: dict) -> tuple[list[dict], dict]:
+    """(rows in run order, summary) of ``standup.run_spread.best_spread``, the runs evaluated on ``engine``."""
+    from standup.calibration import config_with_params, worker_model
+    from standup.run_spread import run_route, spread_summary
+
+    model = worker_model(payload)
+    params_cfg = config_with_params({k: v for k, v in payload["config"].items() if k not in EVALUATION_SECTIONS},
+                                    best.params)
+    jobs = []
+    for record in sorted(best.records, key=lambda r: r["run"]):
+        route = run_route(best.out_dir, record, model, params_cfg)
+        jobs.append((record, route.t, route.q))
+    task_payload = {**payload, "stock_metrics": stock_metrics}
+    rows = sorted((row for _, row in engine.map_unordered(spread_task, task_payload, jobs)), key=lambda r: r["run"])
+    return rows, spread_summary(rows)
 
 
 def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):

@@ -16,6 +16,7 @@ def add_parser(sub) -> None:
     p.add_argument("--config", help="a TOML file overlaying the defaults")
     p.add_argument("--workers", type=int, help="parallel learning runs (default: the protocol's default)")
     p.add_argument("--backend", default="local", choices=("local", "ray"), help="where learning runs execute")
+    p.add_argument("--address", help="Ray cluster address for --backend ray (default: auto, the running cluster)")
     p.add_argument("--urdf", help="a sagittal URDF (default: the bundled NAO)")
     p.add_argument("--force", action="store_true", help="reuse an --out that holds an earlier run (finished runs are kept)")
     p.set_defaults(func=run)
@@ -29,7 +30,8 @@ def run(args) -> int:
     model = SagittalModel(args.urdf)
     with locked_out_dir(args.out):  # a second reproduce on this --out is refused while this one runs
         out = prepare_out_dir(args.out, args.force)
-        res = run_reproduce(model, config, out, quick=args.quick, workers=args.workers, backend=args.backend)
+        res = run_reproduce(model, config, out, quick=args.quick, workers=args.workers, backend=args.backend,
+                            address=args.address)
     for note in res.notes:
         print(f"note: {note}", file=sys.stderr)
     s = res.metrics["saving_pct"]
