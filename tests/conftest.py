@@ -37,6 +37,22 @@ def nao():
     return SagittalModel()
 
 
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """A real local Ray cluster shared by the session's Ray tests: ``ray start --head`` (1 CPU) and a second
+    node (1 CPU) joined on loopback, each a ``ray start --block`` of its own."""
+    ray = pytest.importorskip("ray")
+    from ray_cluster import LocalRayCluster
+
+    cluster = LocalRayCluster(num_cpus=1).start().add_node(num_cpus=1)
+    try:
+        yield cluster
+    finally:
+        if ray.is_initialized():
+            ray.shutdown()
+        cluster.stop()
+
+
 def run_cli(*args, cwd=None, timeout=600, input=None):
     """Run ``python -m standup ARGS`` in a subprocess; returns CompletedProcess (text)."""
     return subprocess.run([sys.executable, "-m", "standup", *map(str, args)], capture_output=True, text=True,

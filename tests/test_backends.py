@@ -6,7 +6,6 @@ import pytest
 
 import protocol_toy
 from protocol_toy import toy_task
-from ray_cluster import LocalRayCluster
 from standup.backends import InProcessBackend, ProcessPoolBackend, make_backend
 from standup.calibration import CALIBRATION_CSV, run_calibration
 from standup.exceptions import InputError
@@ -15,18 +14,6 @@ from standup.grid import grid_from_mapping
 CONFIG = {"calibration": {"runs": 3, "best_runs": 4, "seed": 0}, "learning": {}}
 GRID = grid_from_mapping({"learning_rate": [0.1, 0.3], "trace_decay": [0.5, 0.9],
                           "epsilon_half_life_episodes": [20.0, 80.0]}, "test", {})
-
-
-@pytest.fixture(scope="module")
-def ray_cluster():
-    ray = pytest.importorskip("ray")
-    cluster = LocalRayCluster(num_cpus=2).start()
-    try:
-        yield cluster
-    finally:
-        if ray.is_initialized():
-            ray.shutdown()
-        cluster.stop()
 
 
 def rewards_table(out):

@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ray_cluster import LocalRayCluster
 from standup.calibration import (BEST_RUNS_CSV, CALIBRATION_CSV, config_with_params, load_best_params,
                                  run_best, run_calibration)
 from standup.cli import main
@@ -74,22 +73,31 @@ def test_calibration_rows_are_the_learners_own_results_for_the_derived_seeds(tmp
 
 
 @pytest.mark.slow
-def test_real_sweep_identical_with_one_worker_two_workers_and_ray(tmp_path, files, model):
-    pytest.importorskip("ray")
+def test_sweep_and_best_through_address_on_two_ray_nodes_equal_the_local_runs(tmp_path, files, model, ray_cluster):
+    import ray
+
     config = load_config(files / "small.toml")
     grid = load_grid(files / "grid.toml", config)
     run_calibration(model, config, grid, runs=2, out_dir=tmp_path / "w1", workers=1, progress=False)
     run_calibration(model, config, grid, runs=2, out_dir=tmp_path / "w2", workers=2, progress=False)
-    cluster = LocalRayCluster(num_cpus=2).start()
-    try:
-        on_ray = run_calibration(model, config, grid, runs=2, out_dir=tmp_path / "ray", backend="ray",
-                                 address=cluster.address, progress=False)
-    finally:
-        cluster.stop()
-    assert on_ray.backend == "ray"
+    common = ["--config", str(files / "small.toml"), "--quiet"]
+    on_ray = ["--backend", "ray", "--address", ray_cluster.address]
+    assert main(["calibrate", "--grid", str(files / "grid.toml"), "--runs", "2", *common, *on_ray,
+                 "--out", str(tmp_path / "ray")]) == 0
     w1 = without_wall(tmp_path / "w1" / CALIBRATION_CSV)
     assert w1 == without_wall(tmp_path / "w2" / CALIBRATION_CSV) == without_wall(tmp_path / "ray" / CALIBRATION_CSV)
     assert len({r["reward"] for r in w1}) > 1  # the sets really differ
+
+    params = str(tmp_path / "w1" / "best_params.json")
+    assert main(["best", "--params", params, "--runs", "3", *common, "--workers", "2", "--out", str(tmp_path / "b")]) == 0
+    assert main(["best", "--params", params, "--runs", "3", *common, *on_ray, "--out", str(tmp_path / "br")]) == 0
+    assert without_wall(tmp_path / "b" / BEST_RUNS_CSV) == without_wall(tmp_path / "br" / BEST_RUNS_CSV)
+    assert (tmp_path / "b" / "winner" / "route.csv").read_bytes() == (tmp_path / "br" / "winner" / "route.csv").read_bytes()
+    ray.init(address=ray_cluster.address, log_to_driver=False)
+    try:
+        assert sum(node["Alive"] for node in ray.nodes()) == 2  # the runs had two nodes to go to
+    finally:
+        ray.shutdown()
 
 
 def _cli(*args):
