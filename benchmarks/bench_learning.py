@@ -3,7 +3,7 @@
 Prints, from one run: microseconds per learning step and steps per second for the compiled learner,
 for a plain Python learning loop (motor update, ``pin.rnea``, Q update each step), and for one bare
 ``pin.rnea`` call; the ratios; and the learner's peak memory. Targets: a learning step costs at most
-3 bare ``pin.rnea`` calls and at least 30x less than the plain loop; memory under 100 MB.
+0.4 bare ``pin.rnea`` calls (issue 17) and at least 30x less than the plain loop; memory under 100 MB.
 
     .venv/bin/python benchmarks/bench_learning.py [--episodes N]
 """
@@ -109,7 +109,7 @@ def main() -> None:
           f"greedy {result.greedy_outcome} {result.greedy_reward:.3f})")
     print(f"plain Python loop: {plain_us:8.3f} us/step  {1e6 / plain_us:12,.0f} steps/s  (motor + pin.rnea + Q update)")
     print(f"bare pin.rnea    : {rnea_us:8.3f} us/call  {1e6 / rnea_us:12,.0f} calls/s")
-    print(f"learning step / bare pin.rnea  = {step_us / rnea_us:6.2f}   (target <= 3)")
+    print(f"learning step / bare pin.rnea  = {step_us / rnea_us:6.2f}   (target <= 0.4)")
     print(f"plain loop / learning step     = {plain_us / step_us:6.1f}   (target >= 30)")
     print(f"learner memory: peak traced allocations {peak / 1e6:.1f} MB (Q table, traces, records), "
           f"RSS growth {rss_after - rss_before:.1f} MB   (target < 100 MB); whole process RSS {rss_after:.0f} MB "

@@ -7,7 +7,10 @@ Actions: the simulator's 9 (``standup.sim``). Exploration: epsilon-greedy, epsil
 ``epsilon_half_life_episodes``; greedy ties are broken at random. Watkins: traces are cut after an
 exploratory action. Traces are "replacing" by default (a visit sets e(s, a) = 1 and clears the other
 actions of s): the agent stays many control steps in one coarse bin, where accumulating traces
-would grow far past 1. Traces are kept as a short sparse list (dropped below ``trace_cutoff``).
+would grow far past 1. Only the live traces are kept: a compact list of (state-action, value), scanned
+on a visit, each dropped as soon as it decays below ``trace_cutoff`` (so an entry lives at most
+log(cutoff) / log(gamma lambda) greedy steps: 7 at the defaults); the plain reference learner of the
+tests drops its traces at the same threshold.
 A run is bit-for-bit reproducible from its seed: the random numbers come from a SplitMix64 stream
 held in an array, and nothing else is random.
 """

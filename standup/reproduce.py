@@ -40,6 +40,19 @@ def quick_config(config: dict) -> dict:
     return out
 
 
+class StageClock:
+    """Wall time (s) of consecutive stages: ``mark(name)`` ends the stage running since the last mark."""
+
+    def __init__(self):
+        self.walls: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def mark(self, name: str) -> None:
+        now = time.perf_counter()
+        self.walls[name] = now - self._last
+        self._last = now
+
+
 @dataclass
 class ReproduceResult:
     """What the main job produced (paths and the headline numbers)."""
@@ -84,16 +97,21 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
     grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
     evaluation_payload = {**make_payload(model, cfg, with_outputs=False)}
     optimum = engine.submit(optimum_task, evaluation_payload)  # first in the queue: beside the sweep's runs
+    stages = StageClock()
     cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", progress=progress, engine=engine)
+    stages.mark("calibration")
     best = run_best(model, learn_cfg, cal.best_params, out_dir=out / "best", progress=progress,
                     calibrated_with=config_fingerprint(learn_cfg), engine=engine)
+    stages.mark("best")
     notes = list(best.warnings)
     from standup.energy import evaluate_motion
 
     stock = stock_motion(model, cfg)
     spread_rows, spread = spread_on(engine, evaluation_payload, best, evaluate_motion(model, stock, cfg).metrics)
     atomic_write_json(out / "best_spread.json", {"summary": spread, "runs": spread_rows})
+    stages.mark("spread")
     winner, result, routine, paper_pick = select_winner(model, cfg, learn_cfg, best, notes)
+    stages.mark("winner")
     if result.greedy_outcome != "stood":
         notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
                      "compares a failed motion with the stock routine")
@@ -105,6 +123,7 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
     optimal = optimal_from_worker(optimum.result(), model, cfg, notes)
+    stages.mark("optimum_wait")
     mujoco_pending = None
     if engine.name == "local" and engine.workers > 1:  # its workers write to this disk: beside the comparison
         mujoco_pending = engine.submit(mujoco_task, evaluation_payload, routine, out / "simulate",
@@ -113,6 +132,7 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
                                            header="# Evaluation: the learned 4 s routine against the stock routine",
                                            optimal=optimal)
     notes += balance_notes(ev_a.metrics, learned.duration_s, routine.duration_s)
+    stages.mark("comparison")
     wall = time.perf_counter() - start
     worker_cpu = sum(r.get("cpu_s", 0.0) for r in (*cal.records, *best.records))
     cpu = {"driver_s": time.process_time() - cpu_start, "workers_s": worker_cpu,
@@ -128,7 +148,7 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
         "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
         "wall_s": wall, "cpu_s": cpu, "runs": len(cal.records) + len(best.records),
         "runs_ran": cal.ran + best.ran, "runs_reused": cal.reused + best.reused, "workers": cal.workers,
-        "notes": notes,
+        "notes": notes, "stages_s": stages.walls,
     }
     from standup.simulate_column import mujoco_column, mujoco_markdown  # issue 16; runs without mujoco (a note)
 
@@ -137,6 +157,7 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
         notes += column_notes
     else:
         column = mujoco_column(model, cfg, routine, out / "simulate", notes)
+    stages.mark("mujoco_wait")
     metrics = {**metrics, "protocol": summary, "best_spread": spread, "paper": paper_results(), "mujoco": column}
     atomic_write_json(out / "metrics.json", metrics)
     atomic_write_text(out / "report.md", reproduce_markdown(metrics, summary) + "\n" + mujoco_markdown(column))

@@ -121,7 +121,7 @@ def test_q_values_move_towards_the_terminal_rewards(model, config):
 
 def test_learner_memory_is_small(model, config):
     lp = learning_params(model, config)
-    table_mb = n_states(lp) * 9 * (8 + 4) / 1e6  # Q (float64) + trace index (int32)
+    table_mb = n_states(lp) * 9 * 8 / 1e6  # the Q table (float64); the live traces are a short list
     assert table_mb < 100
 
 
