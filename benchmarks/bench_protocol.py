@@ -32,14 +32,20 @@ import tempfile
 import time
 from pathlib import Path
 
-from standup.backends import local_cores
-from standup.calibration import calibration_jobs, learning_task, make_payload, open_backend, run_record
-from standup.config import load_config
-from standup.grid import default_grid
-from standup.model import SagittalModel
-from standup.sweep import RunStore, run_sweep
+from standup.config.load import load_config
+from standup.model.sagittal import SagittalModel
+from standup.protocol.backends import local_cores
+from standup.protocol.calibration import (
+    calibration_jobs,
+    learning_task,
+    make_payload,
+    open_backend,
+    run_record,
+)
+from standup.protocol.grid import default_grid
+from standup.protocol.sweep import RunStore, run_sweep
 
-WARM_UP = "from standup.calibration import prepare_learning_worker; prepare_learning_worker()"
+WARM_UP = "from standup.protocol.calibration import prepare_learning_worker; prepare_learning_worker()"
 
 
 def compile_s(cache_dir: str) -> float:
@@ -52,7 +58,7 @@ def compile_s(cache_dir: str) -> float:
         subprocess.run([sys.executable, "-c", code], env=env, check=True)
         return time.perf_counter() - start
 
-    imports = "import standup.calibration, standup.learning, standup.model, standup.config"
+    imports = "import standup.protocol.calibration, standup.learn.qlambda, standup.model.sagittal, standup.config.load"
     return run(f"{imports}; {WARM_UP}") - run(imports)
 
 
@@ -84,7 +90,7 @@ def local_scaling(model, config, jobs, payload, root: Path) -> dict:
             engine.start()
             list(engine.map_unordered(_noop, None, range(workers)))  # every worker up and prepared
         else:
-            from standup.calibration import prepare_learning_worker
+            from standup.protocol.calibration import prepare_learning_worker
 
             prepare_learning_worker()
         started = time.perf_counter() - start
@@ -124,7 +130,7 @@ def ray_scaling(jobs, payload, root: Path) -> dict:
 
 
 def optimum_s(model, config) -> float:
-    from standup.optimal_column import solve_optimal_route
+    from standup.optimal.column import solve_optimal_route
 
     start = time.perf_counter()
     solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"])

@@ -34,8 +34,8 @@ def digest(array: np.ndarray) -> str:
 
 def fixture_jobs():
     """(name, params, trace kind, seed) of every run of the fixture sweep."""
-    from standup.calibration import calibration_jobs
-    from standup.grid import Grid
+    from standup.protocol.calibration import calibration_jobs
+    from standup.protocol.grid import Grid
 
     grid = Grid({k: tuple(v) for k, v in GRID.items()})
     jobs = [(job.key, job.params, "replacing", job.seed) for job in calibration_jobs(grid, RUNS, BASE_SEED)]
@@ -45,10 +45,10 @@ def fixture_jobs():
 
 def run_fixture(config: dict) -> dict:
     """Every fixture run learned with ``config``: its rewards, outcome, route (float hex) and digests."""
-    from standup.calibration import config_with_params
-    from standup.config import overlay
-    from standup.learning import learn
-    from standup.model import SagittalModel
+    from standup.protocol.calibration import config_with_params
+    from standup.config.load import overlay
+    from standup.learn.qlambda import learn
+    from standup.model.sagittal import SagittalModel
 
     model = SagittalModel()
     runs = {}
@@ -67,13 +67,13 @@ def run_fixture(config: dict) -> dict:
 
 def fixture_config() -> dict:
     """The defaults overlaid with the stored learner sections (the configuration the fixture ran with)."""
-    from standup.config import load_config
+    from standup.config.load import load_config
 
     return load_config(FIXTURE_TOML)
 
 
 def main() -> None:
-    from standup.config import config_to_toml, load_config
+    from standup.config.load import config_to_toml, load_config
 
     config = load_config()
     DATA.mkdir(exist_ok=True)
