@@ -52,3 +52,36 @@ def test_toy_sweep_identical_with_one_worker_two_workers_and_ray(tmp_path, ray_c
 def test_ray_backend_with_a_wrong_address_is_input_error(ray_cluster):
     with pytest.raises(InputError, match="--address 127.0.0.1:1"):
         make_backend("ray", address="127.0.0.1:1")
+
+
+def _failing_prepare():
+    raise RuntimeError("worker start-up failed")
+
+
+def test_a_worker_whose_preparation_fails_reports_it_instead_of_being_restarted_forever():
+    engine = ProcessPoolBackend(2, prepare=_failing_prepare)
+    try:
+        with pytest.raises(RuntimeError, match="worker start-up failed"):
+            list(engine.map_unordered(toy_task, {}, range(2)))
+    finally:
+        engine.close()
+
+
+def test_one_pool_serves_several_stages_with_their_own_payloads():
+    engine = ProcessPoolBackend(2)
+    try:
+        first = dict(engine.map_unordered(_payload_and_job, {"stage": "a"}, range(3)))
+        second = dict(engine.map_unordered(_payload_and_job, {"stage": "b"}, range(3)))
+        pids = {pid for _, pid in [*first.values(), *second.values()]}
+        assert first == {j: ("a", first[j][1]) for j in range(3)}
+        assert second == {j: ("b", second[j][1]) for j in range(3)}
+        assert len(pids) <= 2  # the same two processes: the pool was not started again
+        assert engine.submit(_payload_and_job, {"stage": "c"}, 5).result()[0] == "c"
+    finally:
+        engine.close()
+
+
+def _payload_and_job(payload, job):
+    import os
+
+    return payload["stage"], os.getpid()

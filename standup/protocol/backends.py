@@ -60,12 +60,23 @@ WORKER_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_N
 _WORKER_PAYLOADS: dict[str, Any] = {}
 
 
+# What ``prepare`` raised in this worker (it is raised again by every job: a worker whose start-up
+# fails must not die, or the pool would start a new one forever).
+_PREPARE_ERROR: BaseException | None = None
+
+
 def _start_worker(prepare: Callable | None) -> None:
+    global _PREPARE_ERROR
     if prepare is not None:
-        prepare()
+        try:
+            prepare()
+        except Exception as exc:  # noqa: BLE001 - re-raised by the jobs, where the driver sees it
+            _PREPARE_ERROR = exc
 
 
 def _run_in_worker(item):
+    if _PREPARE_ERROR is not None:
+        raise _PREPARE_ERROR
     task, digest, blob, job = item
     payload = _WORKER_PAYLOADS.get(digest)
     if payload is None:
