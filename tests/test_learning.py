@@ -225,3 +225,13 @@ def test_compiled_learner_equals_a_textbook_watkins_q_lambda(model, config, kind
     r = learn(model, cfg, seed=11, episodes=20)
     np.testing.assert_array_equal(r.episode_rewards, ref_rewards)
     np.testing.assert_allclose(r.q_table, ref_q, rtol=0, atol=1e-12)
+
+
+def test_a_run_in_a_reused_q_table_is_the_same_run(model, config):
+    first = learn(model, config, seed=3, episodes=300)
+    again = learn(model, config, seed=5, episodes=300, q_table=first.q_table)
+    fresh = learn(model, config, seed=5, episodes=300)
+    assert again.q_table is first.q_table  # learned in the same memory
+    np.testing.assert_array_equal(again.q_table, fresh.q_table)
+    np.testing.assert_array_equal(again.episode_rewards, fresh.episode_rewards)
+    np.testing.assert_array_equal(again.greedy_route.q, fresh.greedy_route.q)

@@ -314,13 +314,17 @@ def _record(x, out, n):
 class Learner:
     """All arrays of one learning run (so it can advance in chunks and report progress)."""
 
-    def __init__(self, model, config: dict, seed: int):
+    def __init__(self, model, config: dict, seed: int, q_table: np.ndarray | None = None):
         self.model, self.config, self.seed = model, config, int(seed)
         self.p = kernel.kernel_params(model)
         self.s = sim.sim_params(model, config)
         self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config["sim"]["command_hold"])
         self.lp = learning_params(model, config)
-        self.q = np.full((n_states(self.lp), sim.N_ACTIONS), float(config["learning"]["initial_q"]))
+        shape = (n_states(self.lp), sim.N_ACTIONS)
+        if q_table is None or q_table.shape != shape or q_table.dtype != np.float64:
+            q_table = np.empty(shape)
+        q_table.fill(float(config["learning"]["initial_q"]))  # an array reused run after run is filled in place
+        self.q = q_table
         self.rng = np.array([(self.seed * 0x2545F4914F6CDD1D + 1) % 2**64], dtype=np.uint64)
         cap = trace_capacity(config)
         self.keys = np.zeros(cap, dtype=np.int64)
@@ -349,17 +353,20 @@ def trace_capacity(config: dict) -> int:
     return int(min(4096, max(64, math.ceil(math.log(ln["trace_cutoff"]) / math.log(decay)) + 2)))
 
 
-def learn(model, config: dict, seed: int, episodes: int | None = None, progress=None) -> LearningResult:
+def learn(model, config: dict, seed: int, episodes: int | None = None, progress=None,
+          q_table: np.ndarray | None = None) -> LearningResult:
     """One learning run of Watkins Q(lambda) on the stand-up simulator.
 
     ``config`` is a full configuration (``standup.config.load.load_config``); ``episodes`` overrides
     ``config["learning"]["episodes"]``; ``progress(episodes_done, episodes_total)`` is called
-    between chunks of episodes. The same seed gives the same result, bit for bit.
+    between chunks of episodes. The same seed gives the same result, bit for bit. ``q_table``: an
+    array to learn in (reset to ``initial_q``; used when its shape fits, and then it is the result's
+    ``q_table``), so that a worker's runs reuse one allocation.
     """
     total = int(config["learning"]["episodes"] if episodes is None else episodes)
     if total < 1:
         raise ValueError(f"episodes must be >= 1, not {total}")
-    learner = Learner(model, config, seed)
+    learner = Learner(model, config, seed, q_table)
     rewards = np.zeros(total)
     steps = np.zeros(total, dtype=np.int64)
     outcomes = np.zeros(total, dtype=np.int64)

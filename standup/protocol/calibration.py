@@ -115,16 +115,22 @@ def open_backend(backend: str = "local", workers: int | None = None, address: st
     return make_backend(backend, workers, address, prepare=prepare_learning_worker)
 
 
+# The Q table of this worker's last run (each run's summary is made before the next run starts).
+_Q_TABLE = None
+
+
 def learning_task(payload: dict, job: Job) -> dict:
     """One learning run (in a worker): the learner with ``job.params`` and ``job.seed``.
 
     Returns the run's summary; with ``payload["with_outputs"]`` also its output files (``files``)."""
     from standup.learn.qlambda import learn
 
+    global _Q_TABLE
     model = worker_model(payload)
     config = config_with_params(payload["config"], job.params)
     cpu_start = time.process_time()
-    result = learn(model, config, job.seed)
+    result = learn(model, config, job.seed, q_table=_Q_TABLE)
+    _Q_TABLE = result.q_table  # the next run of this worker learns in the same memory
     summary = {"reward": float(result.greedy_reward), "outcome": str(result.greedy_outcome),
                "steps": int(result.steps_total), "wall_s": float(result.wall_s),
                "cpu_s": time.process_time() - cpu_start}
