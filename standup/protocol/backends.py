@@ -22,8 +22,8 @@ def local_cores() -> int:
         return os.cpu_count() or 1
 
 
-class Done:
-    """A finished (or deferred) result with the interface of a pending one: ``result()``."""
+class Deferred:
+    """A result computed when it is first asked for, with the interface of a pending one: ``result()``."""
 
     def __init__(self, compute: Callable[[], Any]):
         self._compute, self._value, self._done = compute, None, False
@@ -44,9 +44,9 @@ class InProcessBackend:
         for job in jobs:
             yield job, task(payload, job)
 
-    def submit(self, fn: Callable, *args) -> Done:
+    def submit(self, fn: Callable, *args) -> "Deferred":
         """``fn(*args)``, run when its result is asked for (one process: nothing runs beside the caller)."""
-        return Done(lambda: fn(*args))
+        return Deferred(lambda: fn(*args))
 
     def close(self) -> None:
         pass
