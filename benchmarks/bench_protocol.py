@@ -9,6 +9,7 @@ From one run on this machine (so the numbers compare with each other, whatever t
   1 and 2 local workers (pool already started) and on a 2-node Ray cluster started here (``ray start
   --head`` plus a second node on loopback, 1 CPU each): wall time, runs/s, speed-up over 1 worker;
 - optimum: the energy optimum solved once in this process;
+- evaluation: ``standup check`` and the energy evaluation of one 4 s routine (done for every best-of-N run);
 - with ``--full``: ``standup reproduce`` on the defaults, its stages (calibration, best of N, the
   best-of-N evaluation, the winner's re-run, the comparison, the MuJoCo column) and its CPU time.
 
@@ -137,6 +138,22 @@ def optimum_s(model, config) -> float:
     return time.perf_counter() - start
 
 
+def evaluation_s(model, config) -> float:
+    """Wall time (s) of what the evaluation does per routine: ``standup check`` and the energy evaluation
+    of the stock 4 s routine (the best-of-N spread does this for each run that stood)."""
+    from standup.evaluate.checks import check_route
+    from standup.evaluate.energy import evaluate_motion, motion_from_route
+    from standup.evaluate.routines import stock_routine
+
+    ev = config["evaluation"]
+    routine = stock_routine(model, ev["routine_duration_s"], ev["dt_s"])
+    check_route(routine, model, config)  # first call: imports, outside the timing
+    start = time.perf_counter()
+    check_route(routine, model, config)
+    evaluate_motion(model, motion_from_route(routine, config, "stock"), config)
+    return time.perf_counter() - start
+
+
 def full_reproduce(root: Path) -> dict:
     """``standup reproduce`` on the defaults in a subprocess (2 local workers): wall time and its stages."""
     out = root / "reproduce"
@@ -187,6 +204,8 @@ def main() -> None:
         report["learning_subset"] = scaling
         report["optimum_s"] = optimum_s(model, config)
         print(f"optimum: {report['optimum_s']:.1f} s (solved in this process)")
+        report["evaluation_s_per_routine"] = evaluation_s(model, config)
+        print(f"evaluation: {report['evaluation_s_per_routine']:.2f} s per routine (standup check + energy)")
         if args.full:
             report["reproduce"] = full = full_reproduce(tmp)
             print(f"reproduce: {full['wall_s']:.1f} s wall ({full['wall_s'] / 60:.2f} min), {full['cpu_s']:.0f} s CPU, "
