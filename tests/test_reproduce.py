@@ -110,3 +110,15 @@ def test_the_routine_is_the_best_reward_whose_4s_routine_passes_check():
     literal = {**cfg, "reproduce": {**cfg["reproduce"], "require_check": False}}
     chosen, _, _, _ = select_winner(model, literal, learn_cfg, best, [])
     assert chosen["run"] == 0
+
+
+def test_reproduce_on_a_ray_address_where_no_cluster_answers_exits_2_naming_it(tmp_path, capsys):
+    pytest.importorskip("ray")
+    from ray_cluster import free_port
+
+    address = f"127.0.0.1:{free_port()}"
+    code = main(["reproduce", "--quick", "--backend", "ray", "--address", address, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and address in err and "no Ray cluster answers" in err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o" / "calibration").exists()  # no run was started
