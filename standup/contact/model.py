@@ -7,11 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from standup.io.exceptions import InputError
+from standup.model.joints import LINKS
 
 #: The pip extra that installs MuJoCo (pyproject.toml).
 MUJOCO_EXTRA = "pip install 'standup[mujoco]'"
-BASE_JOINTS = ("base_x", "base_z", "base_pitch")
-LINK_BODIES = ("foot", "shank", "thigh", "trunk")
 
 
 def require_mujoco():
@@ -137,7 +136,7 @@ def build_contact_model(model, config: dict) -> ContactModel:
     sim = config["simulate"]
     spec = new_spec(sim["timestep_s"], model.gravity_m_s2)
     add_floor(spec, sim["friction"])
-    foot = spec.worldbody.add_body(name=LINK_BODIES[0])
+    foot = spec.worldbody.add_body(name=LINKS[0])
     add_planar_base(foot)
     set_inertia(foot, *model.link_inertia(0))
     add_sole_box(foot, model.heel_x, model.toe_x, sim["sole_box_height_m"], sim["sole_box_width_m"], sim["friction"],
@@ -150,7 +149,7 @@ def build_contact_model(model, config: dict) -> ContactModel:
         placement = ff.jointPlacements[jid]
         if not np.allclose(placement.rotation, np.eye(3), atol=1e-9):
             raise InputError(model.urdf_path, f"joint '{name}' origin rotates its frame; the contact model needs rpy 0")
-        body = parent.add_body(name=LINK_BODIES[k + 1], pos=[float(c) for c in placement.translation])
+        body = parent.add_body(name=LINKS[k + 1], pos=[float(c) for c in placement.translation])
         set_inertia(body, *model.link_inertia(k + 1))
         body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[float(c) for c in _joint_axis(ff.joints[jid])],
                        range=[float(model.limits.lower[k]), float(model.limits.upper[k])],
@@ -167,25 +166,33 @@ def build_contact_model(model, config: dict) -> ContactModel:
         floor_geom=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_GEOM, "floor"),
         heel_site=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_SITE, "heel"),
         toe_site=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_SITE, "toe"),
-        foot_body=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, LINK_BODIES[0]),
+        foot_body=mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_BODY, LINKS[0]),
         joint_qpos=np.array([compiled.jnt_qposadr[mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_JOINT, n)]
                              for n in model.joint_names]),
         heel_x=float(model.heel_x), toe_x=float(model.toe_x), rotor_inertia=armature)
 
 
-def sole_contact(cm: ContactModel, data, base) -> tuple[float, float]:
-    """(total normal force N, centre of pressure x in the foot frame m) of the floor on the sole at
-    the state ``data``'s contacts were computed for, whose base pose is ``base`` = (x m, z m,
-    pitch rad); (0, nan) without contact."""
+def sole_contacts(cm: ContactModel, data):
+    """Each contact between the sole and the floor at the state ``data``'s contacts were computed for, with
+    its force in the contact frame: (contact, f6), f6 = (normal N, tangential N, N, torques N m); the f6
+    array is reused, read it before the next one."""
     mujoco = require_mujoco()
     f6 = np.zeros(6)
-    fn_sum, moment = 0.0, 0.0
     pairs = {(cm.sole_geom, cm.floor_geom), (cm.floor_geom, cm.sole_geom)}
     for i in range(data.ncon):
         c = data.contact[i]
         if (c.geom1, c.geom2) not in pairs:
             continue
         mujoco.mj_contactForce(cm.model, data, i, f6)
+        yield c, f6
+
+
+def sole_contact(cm: ContactModel, data, base) -> tuple[float, float]:
+    """(total normal force N, centre of pressure x in the foot frame m) of the floor on the sole at
+    the state ``data``'s contacts were computed for, whose base pose is ``base`` = (x m, z m,
+    pitch rad); (0, nan) without contact."""
+    fn_sum, moment = 0.0, 0.0
+    for c, f6 in sole_contacts(cm, data):
         fn_sum += f6[0]
         moment += f6[0] * c.pos[0]
     if fn_sum <= 0.0:
@@ -199,15 +206,8 @@ def sole_contact(cm: ContactModel, data, base) -> tuple[float, float]:
 def sole_tangential_force(cm: ContactModel, data) -> float:
     """The floor's force on the sole along the floor's x (N, the friction the foot gets), at the state
     ``data``'s contacts were computed for; 0 without contact."""
-    mujoco = require_mujoco()
-    f6 = np.zeros(6)
     fx = 0.0
-    pairs = {(cm.sole_geom, cm.floor_geom), (cm.floor_geom, cm.sole_geom)}
-    for i in range(data.ncon):
-        c = data.contact[i]
-        if (c.geom1, c.geom2) not in pairs:
-            continue
-        mujoco.mj_contactForce(cm.model, data, i, f6)
+    for c, f6 in sole_contacts(cm, data):
         frame = np.asarray(c.frame).reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
         world = f6[:3] @ frame  # on geom2 from geom1; the sign does not matter for |friction|
         fx += world[0]

@@ -7,8 +7,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from standup.humanoids.mapping import SIDES, LegMapping
 from standup.io.exceptions import InputError
-from standup.humanoids.mapping import SAGITTAL_JOINTS, SIDES, LegMapping
+from standup.model.joints import JOINTS
 
 
 def resolve_srdf(mapping: LegMapping) -> Path:
@@ -44,7 +45,7 @@ def rotor_inertia(model: pin.Model, mapping: LegMapping) -> tuple[np.ndarray | N
     except (RuntimeError, ValueError) as exc:
         raise InputError(path, f"cannot read its <rotor_params>: {exc}") from None
     value = np.zeros(3)
-    for i, key in enumerate(SAGITTAL_JOINTS):
+    for i, key in enumerate(JOINTS):
         for side in SIDES:
             jid = full.getJointId(mapping.legs[side][key].name)
             value[i] += full.armature[full.joints[jid].idx_v]

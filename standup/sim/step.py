@@ -1,23 +1,4 @@
-"""The stand-up simulator: one control step (action -> motor -> torques, ZMP -> Eq. 5), compiled.
-
-This is the only simulator step: the numba learning loop (``standup.learn.qlambda``) calls ``sim_step``
-directly, and the Python ``StandUpSim`` (used by the Gymnasium environment) calls the very same
-compiled function. One step, as in the paper's Fig. 2:
-
-1. the action (0..8) changes the commanded ankle and knee velocities by -d, 0 or +d each
-   (action = 3 * ankle_change + knee_change, change index 0: -d, 1: 0, 2: +d), clipped to
-   +- ``command_velocity_fraction`` x the joint's URDF velocity limit (NAO: the motors' no-load speed);
-2. the commanded ankle and knee angles integrate the commanded velocities over the step; the hip
-   command keeps the torso at its reference pitch (``model.upright_hip``): "blend" carries the pitch
-   from Crouch's to Stand's with the knee's progress, "upright" holds it at 0;
-3. the motor model (exact zero-order hold, ``MotorModel.ad``/``.bd``) gives the joints' angles and
-   velocities after the step; their accelerations are the continuous model's at the new sample;
-4. the kernel gives torques (RNEA, foot fixed), CoM and ZMP;
-5. the episode ends on a limit (outcome "limit": a joint beyond its position limit, or a joint's
-   torque and speed beyond its motors' torque-speed envelope, ``standup.model.envelope``), a fall
-   ("fell"), standing still at Stand ("stood") or the time-out ("timeout"), checked in that order;
-   Eq. 5 gives the reward, its torque term the summed (default) or mean |tau| over the joints.
-"""
+"""The stand-up simulator: one control step (action -> motor -> torques, ZMP -> Eq. 5), compiled."""
 
 from __future__ import annotations
 
@@ -25,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.linalg import expm
 
 from standup.io.exceptions import InputError
 from standup.config.vector import Field, VectorLayout
@@ -150,22 +130,14 @@ def sim_params(model, config: dict) -> np.ndarray:
         "ENV_STALL": envelope.stall_torque_nm, "ENV_NO_LOAD": envelope.no_load_speed_rad_s})
 
 
-def ramp_matrix(a_cont: np.ndarray, b_cont: np.ndarray, dt_s: float) -> np.ndarray:
-    """B1 (2,) of x(dt) = Ad x + Bd u0 + B1 r for a command u(t) = u0 + r t over one step: the
-    exact response to a ramp, from the matrix exponential of the system augmented with (u, r)."""
-    m = np.zeros((4, 4))
-    m[:2, :2], m[:2, 2], m[2, 3] = a_cont, b_cont, 1.0
-    return expm(m * dt_s)[:2, 3]
-
-
 def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
-    """(3, N_MOTOR) rows of the exact ZOH matrices ``motor.ad``, ``motor.bd``, the continuous
-    acceleration row (to evaluate the acceleration at a sample) and, for ``command_hold="ramp"``,
-    the exact ramp-input column B1 (zero for "step": the command is held as a staircase)."""
+    """(3, N_MOTOR) rows of ``MotorModel.step``'s matrices for the compiled kernel: the exact ZOH
+    ``motor.ad``, ``motor.bd``, the continuous acceleration row (to evaluate the acceleration at a sample)
+    and, for ``command_hold="ramp"``, the exact ramp-input column ``motor.b1`` (zero for "step": the
+    command is held as a staircase)."""
     m = np.zeros((3, N_MOTOR))
     if command_hold == "ramp":
-        for j in range(3):
-            m[j, M_B10:M_B11 + 1] = ramp_matrix(motor.a_cont[j], motor.b_cont[j], motor.dt_s)
+        m[:, M_B10], m[:, M_B11] = motor.b1[:, 0], motor.b1[:, 1]
     m[:, M_AD00], m[:, M_AD01] = motor.ad[:, 0, 0], motor.ad[:, 0, 1]
     m[:, M_AD10], m[:, M_AD11] = motor.ad[:, 1, 0], motor.ad[:, 1, 1]
     m[:, M_BD0], m[:, M_BD1] = motor.bd[:, 0], motor.bd[:, 1]
@@ -212,7 +184,27 @@ def sim_reset(p, s, mot, x, work):
 @njit(cache=True, error_model="numpy", inline="always")
 def sim_step(p, s, mot, x, work, action):
     """Advance the state ``x`` one control step under ``action`` (0..8); returns the outcome code
-    (RUNNING, STOOD, FELL, LIMIT or TIMEOUT)."""
+    (RUNNING, STOOD, FELL, LIMIT or TIMEOUT).
+
+    This is the only simulator step: the numba learning loop (``standup.learn.qlambda``) calls ``sim_step``
+    directly, and the Python ``StandUpSim`` (used by the Gymnasium environment) calls the very same
+    compiled function. One step, as in the paper's Fig. 2:
+
+    1. the action (0..8) changes the commanded ankle and knee velocities by -d, 0 or +d each
+       (action = 3 * ankle_change + knee_change, change index 0: -d, 1: 0, 2: +d), clipped to
+       +- ``command_velocity_fraction`` x the joint's URDF velocity limit (NAO: the motors' no-load speed);
+    2. the commanded ankle and knee angles integrate the commanded velocities over the step; the hip
+       command keeps the torso at its reference pitch (``model.upright_hip``): "blend" carries the pitch
+       from Crouch's to Stand's with the knee's progress, "upright" holds it at 0;
+    3. the motor model's exact step (``MotorModel.step``, the command ramping over the step or held,
+       ``[sim] command_hold``) gives the joints' angles and velocities after the step; their
+       accelerations are the continuous model's at the new sample;
+    4. the kernel gives torques (RNEA, foot fixed), CoM and ZMP;
+    5. the episode ends on a limit (outcome "limit": a joint beyond its position limit, or a joint's
+       torque and speed beyond its motors' torque-speed envelope, ``standup.model.envelope``), a fall
+       ("fell"), standing still at Stand ("stood") or the time-out ("timeout"), checked in that order;
+       Eq. 5 gives the reward, its torque term the summed (default) or mean |tau| over the joints.
+    """
     dt = s[DT]
     change = (action // 3 - 1, action % 3 - 1)
     start0 = x[X_CMD_Q]
