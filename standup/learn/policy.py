@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.learn import qlambda as ql
 from standup.model.route import Route
@@ -24,7 +25,7 @@ REQUIRED = ("angle_bin_rad", "velocity_bin_rad_s", "ankle_low_rad", "knee_low_ra
             "velocity_range_rad_s", "shape", "joint_lower_rad", "joint_upper_rad", "limit_tolerance_rad", "n_actions")
 
 
-def binning_arrays(model, config: dict) -> dict:
+def binning_arrays(model, config: Config) -> dict:
     """The binning the learner uses for ``model`` and ``config``, as q_table.npz stores it: bin
     sizes (rad, rad/s), the lowest ankle and knee bin edges (rad), the velocity bins either side of
     0 and the configured velocity range (rad/s), the table's shape (ankle, knee, ankle velocity,
@@ -32,12 +33,12 @@ def binning_arrays(model, config: dict) -> dict:
     and the action count."""
     lp = ql.learning_params(model, config)
     out = {key: np.float64(lp[index]) for key, index in BINNING_KEYS.items()}
-    out["velocity_range_rad_s"] = np.float64(config["learning"]["velocity_range_rad_s"])
+    out["velocity_range_rad_s"] = np.float64(config.learning.velocity_range_rad_s)
     # state = ((ankle_bin * n_knee + knee_bin) * n_vel + ankle_vel_bin) * n_vel + knee_vel_bin
     out["shape"] = np.array([lp[ql.L_NA], lp[ql.L_NK], lp[ql.L_NV], lp[ql.L_NV], sim.N_ACTIONS], dtype=np.int64)
     out["joint_lower_rad"] = np.asarray(model.limits.lower, dtype=float)
     out["joint_upper_rad"] = np.asarray(model.limits.upper, dtype=float)
-    out["limit_tolerance_rad"] = np.float64(config["reward"]["limit_tolerance_rad"])
+    out["limit_tolerance_rad"] = np.float64(config.reward.limit_tolerance_rad)
     out["n_actions"] = np.int64(sim.N_ACTIONS)
     return out
 
@@ -73,7 +74,7 @@ class Policy:
     """The greedy policy of a Q table over the learner's binning (ties to the lowest action, as
     the learner's own greedy rollout). ``Policy.load(path, model, config)`` reads q_table.npz."""
 
-    def __init__(self, q: np.ndarray, model, config: dict, source: str | Path | None = None):
+    def __init__(self, q: np.ndarray, model, config: Config, source: str | Path | None = None):
         self.model, self.config, self.source = model, config, source
         self.lp = ql.learning_params(model, config)
         want = (ql.n_states(self.lp), sim.N_ACTIONS)
@@ -83,7 +84,7 @@ class Policy:
         self._rng = np.zeros(1, dtype=np.uint64)  # unused: greedy ties go to the lowest action
 
     @classmethod
-    def load(cls, path: str | Path, model=None, config: dict | None = None) -> "Policy":
+    def load(cls, path: str | Path, model=None, config: Config | None = None) -> "Policy":
         """Read ``path`` (q_table.npz) for ``model`` (default: the bundled NAO) and ``config``
         (default: the config.toml beside the file, else the defaults). InputError (one line) when
         the file is not a Q table or its binning does not match the model and configuration."""

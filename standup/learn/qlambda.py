@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from standup.config.sections import Config
 from standup.config.vector import Field, VectorLayout
 from standup.io.exceptions import InputError
 from standup.model import kernel
@@ -72,7 +73,7 @@ class LearningResult:
     wall_s: float                   # wall time of learning + rollout (s), compilation excluded
     seed: int = 0
     greedy_trace: dict = field(default_factory=dict)  # v, a, tau, zmp, com of the rollout (arrays)
-    config: dict = field(default_factory=dict)
+    config: Config | None = None
 
     @property
     def steps_per_s(self) -> float:
@@ -80,29 +81,27 @@ class LearningResult:
 
 
 # ------------------------------------------------------------------ layout
-def learning_params(model, config: dict) -> np.ndarray:
+def learning_params(model, config: Config) -> np.ndarray:
     """The learner's parameter vector (binning from the model's limits and the config)."""
-    ln = config["learning"]
-    abin, vbin = ln["angle_bin_rad"], ln["velocity_bin_rad_s"]
-    tol = config["reward"]["limit_tolerance_rad"]
+    ln = config.learning
+    abin, vbin = ln.angle_bin_rad, ln.velocity_bin_rad_s
+    tol = config.reward.limit_tolerance_rad
     lo, hi = model.limits.lower - tol, model.limits.upper + tol
     half = max(0, math.ceil(velocity_range(model, config) / vbin - 0.5))
     p = LEARN_FIELDS.pack(config, {
         "L_ANKLE_LO": lo[0], "L_KNEE_LO": lo[1], "L_NA": max(1, math.ceil((hi[0] - lo[0]) / abin)),
         "L_NK": max(1, math.ceil((hi[1] - lo[1]) / abin)), "L_NV": 2 * half + 1, "L_VHALF": half})
-    if n_states(p) > ln["max_states"]:
+    if n_states(p) > ln.max_states:
         raise InputError("[learning]", f"angle_bin_rad, velocity_bin_rad_s and velocity_range_fraction make "
-                         f"{n_states(p)} states, more than max_states = {ln['max_states']}")
+                         f"{n_states(p)} states, more than max_states = {ln.max_states}")
     return p
 
 
-def velocity_range(model, config: dict) -> float:
+def velocity_range(model, config: Config) -> float:
     """Velocity (rad/s) beyond which joint speeds share the outermost state bin: ``[learning]
     velocity_range_fraction`` of the larger of the ankle's and knee's URDF velocity limits."""
-    fraction = config["learning"]["velocity_range_fraction"]
-    if not 0 < fraction <= 1:
-        raise InputError("config", f"'learning.velocity_range_fraction' must lie in (0, 1], not {fraction}")
-    return float(min(fraction * np.max(model.limits.velocity[:2]), config["learning"]["velocity_range_rad_s"]))
+    fraction = config.learning.velocity_range_fraction
+    return float(min(fraction * np.max(model.limits.velocity[:2]), config.learning.velocity_range_rad_s))
 
 
 def n_states(lp: np.ndarray) -> int:
@@ -314,16 +313,16 @@ def _record(x, out, n):
 class Learner:
     """All arrays of one learning run (so it can advance in chunks and report progress)."""
 
-    def __init__(self, model, config: dict, seed: int, q_table: np.ndarray | None = None):
+    def __init__(self, model, config: Config, seed: int, q_table: np.ndarray | None = None):
         self.model, self.config, self.seed = model, config, int(seed)
         self.p = kernel.kernel_params(model)
         self.s = sim.sim_params(model, config)
-        self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config["sim"]["command_hold"])
+        self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config.sim.command_hold)
         self.lp = learning_params(model, config)
         shape = (n_states(self.lp), sim.N_ACTIONS)
         if q_table is None or q_table.shape != shape or q_table.dtype != np.float64:
             q_table = np.empty(shape)
-        q_table.fill(float(config["learning"]["initial_q"]))  # an array reused run after run is filled in place
+        q_table.fill(float(config.learning.initial_q))  # an array reused run after run is filled in place
         self.q = q_table
         self.rng = np.array([(self.seed * 0x2545F4914F6CDD1D + 1) % 2**64], dtype=np.uint64)
         cap = trace_capacity(config)
@@ -342,28 +341,28 @@ class Learner:
         return out[:n], int(outcome), float(reward)
 
 
-def trace_capacity(config: dict) -> int:
+def trace_capacity(config: Config) -> int:
     """Most trace entries kept: steps until a trace decays below the cutoff, at least 64."""
-    ln = config["learning"]
-    decay = ln["discount"] * ln["trace_decay"]
+    ln = config.learning
+    decay = ln.discount * ln.trace_decay
     if decay <= 0.0:
         return 64
     if decay >= 1.0:
         return 4096
-    return int(min(4096, max(64, math.ceil(math.log(ln["trace_cutoff"]) / math.log(decay)) + 2)))
+    return int(min(4096, max(64, math.ceil(math.log(ln.trace_cutoff) / math.log(decay)) + 2)))
 
 
-def learn(model, config: dict, seed: int, episodes: int | None = None, progress=None,
+def learn(model, config: Config, seed: int, episodes: int | None = None, progress=None,
           q_table: np.ndarray | None = None) -> LearningResult:
     """One learning run of Watkins Q(lambda) on the stand-up simulator.
 
     ``config`` is a full configuration (``standup.config.load.load_config``); ``episodes`` overrides
-    ``config["learning"]["episodes"]``; ``progress(episodes_done, episodes_total)`` is called
+    ``config.learning.episodes``; ``progress(episodes_done, episodes_total)`` is called
     between chunks of episodes. The same seed gives the same result, bit for bit. ``q_table``: an
     array to learn in (reset to ``initial_q``; used when its shape fits, and then it is the result's
     ``q_table``), so that a worker's runs reuse one allocation.
     """
-    total = int(config["learning"]["episodes"] if episodes is None else episodes)
+    total = int(config.learning.episodes if episodes is None else episodes)
     if total < 1:
         raise ValueError(f"episodes must be >= 1, not {total}")
     learner = Learner(model, config, seed, q_table)
@@ -394,7 +393,7 @@ def learn(model, config: dict, seed: int, episodes: int | None = None, progress=
         steps_total=steps_total, wall_s=wall, seed=int(seed), greedy_trace=trace, config=config)
 
 
-def warm_up(model, config: dict) -> None:
+def warm_up(model, config: Config) -> None:
     """Compile (or load from numba's cache) every kernel with a tiny run."""
     learn(model, config, seed=0, episodes=1)
 

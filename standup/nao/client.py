@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import CheckFailed, InputError
 from standup.model.route import Route
 from standup.nao import export as naoqi_export
@@ -59,14 +60,14 @@ class SendPlan:
         return int(round(self.duration_s / self.record_period_s))
 
 
-def plan_send(route: Route, model, config: dict, address: str, record: bool) -> SendPlan:
+def plan_send(route: Route, model, config: Config, address: str, record: bool) -> SendPlan:
     """The calls that send a route (already checked) to the robot at ``address``."""
-    c = config["send"]
-    posture = config["checks"]["start_posture"]
-    return SendPlan(parse_robot_address(address), c["stiffness"], naoqi_export.NAOQI_POSTURE.get(posture, posture),
-                    c["posture_speed_fraction"], naoqi_export.start_angles(route, model),
+    c = config.send
+    posture = config.checks.start_posture
+    return SendPlan(parse_robot_address(address), c.stiffness, naoqi_export.NAOQI_POSTURE.get(posture, posture),
+                    c.posture_speed_fraction, naoqi_export.start_angles(route, model),
                     naoqi_export.angle_interpolation_args(route, model), route.duration_s,
-                    record_keys() if record else [], c["record_period_s"])
+                    record_keys() if record else [], c.record_period_s)
 
 
 def describe_plan(plan: SendPlan) -> str:

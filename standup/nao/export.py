@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.model.route import Route
 from standup.nao import joints as naoqi_joints
 
@@ -41,16 +42,16 @@ def start_angles(route: Route, model) -> dict[str, float]:
     return {j: float(np.atleast_1d(angles[j])[0]) for j in COMMANDED_JOINTS}
 
 
-def export_document(route: Route, model, config: dict, source: str = "") -> dict:
+def export_document(route: Route, model, config: Config, source: str = "") -> dict:
     """The JSON export: the call's arguments, the start posture, and where they came from."""
-    c = config["send"]
+    c = config.send
     return {
         "format": FORMAT,
         "source": str(source),
         "urdf": str(model.urdf_path),
         "duration_s": route.duration_s,
-        "start_posture": {"name": NAOQI_POSTURE.get(config["checks"]["start_posture"], config["checks"]["start_posture"]),
-                          "max_speed_fraction": c["posture_speed_fraction"],
+        "start_posture": {"name": NAOQI_POSTURE.get(config.checks.start_posture, config.checks.start_posture),
+                          "max_speed_fraction": c.posture_speed_fraction,
                           "angles": start_angles(route, model)},
         "call": "ALMotion.angleInterpolation",
         **angle_interpolation_args(route, model),
@@ -113,12 +114,12 @@ if __name__ == "__main__":
 '''
 
 
-def to_python_script(document: dict, config: dict) -> str:
+def to_python_script(document: dict, config: Config) -> str:
     """A standalone Python 2.7/3 script (``from naoqi import ALProxy``) that plays the export."""
     start = document["start_posture"]
     return _SCRIPT.format(
         # ascii(): a literal valid in Python 2 and 3 whatever the path holds (quotes, newlines, non-ASCII)
         format=document["format"], source=ascii(str(document["source"])), duration=document["duration_s"],
-        stiffness=float(config["send"]["stiffness"]),
-        posture=start["name"], speed=start["max_speed_fraction"], tolerance=config["send"]["start_tolerance_rad"],
+        stiffness=float(config.send.stiffness),
+        posture=start["name"], speed=start["max_speed_fraction"], tolerance=config.send.start_tolerance_rad,
         start=start["angles"], names=document["names"], angles=document["angleLists"], times=document["timeLists"])

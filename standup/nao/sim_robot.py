@@ -9,6 +9,7 @@ import time
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
+from standup.config.sections import Config
 from standup.model.motor import JointMotor
 from standup.nao import joints as naoqi_joints
 from standup.nao.almemory import DCM_TIME_KEY, LOGGED_QUANTITIES, almemory_key, parse_almemory_key
@@ -46,25 +47,25 @@ class SimulatedNao:
     one motor's current.
     """
 
-    def __init__(self, model, config: dict, dc_motor, clock=time.monotonic):
-        c = config["sim_robot"]
+    def __init__(self, model, config: Config, dc_motor, clock=time.monotonic):
+        c = config.sim_robot
         self.model = model
-        self.step_s = c["step_s"]
+        self.step_s = c.step_s
         self.clock = clock
         self.dc_motor = dc_motor
-        self.position_noise_rad = c["position_noise_rad"]
-        self.current_noise_a = c["current_noise_a"]
-        self.rng = np.random.default_rng(c["noise_seed"])
-        motors = config["motor"]
-        self.joint_motors = [JointMotor(motors[MOTOR_OF[j[1:]]]["omega_s"], motors[MOTOR_OF[j[1:]]]["zeta"])
+        self.position_noise_rad = c.position_noise_rad
+        self.current_noise_a = c.current_noise_a
+        self.rng = np.random.default_rng(c.noise_seed)
+        motors = config.motor
+        self.joint_motors = [JointMotor(getattr(motors, MOTOR_OF[j[1:]]).omega_s, getattr(motors, MOTOR_OF[j[1:]]).zeta)
                              for j in JOINTS]
         self.step_hold = self._hold(self.step_s)
-        start = nao_posture(model, c["initial_posture"])
+        start = nao_posture(model, c.initial_posture)
         self.q = np.array([start[j] for j in JOINTS])
         self.v = np.zeros(len(JOINTS))
         self.acc = np.zeros(len(JOINTS))
         self.command = self.q.copy()
-        self.stiffness = np.full(len(JOINTS), c["initial_stiffness"])
+        self.stiffness = np.full(len(JOINTS), c.initial_stiffness)
         self.sim_time = self.clock()
         self.boot_time = self.sim_time
         self.lock = threading.RLock()

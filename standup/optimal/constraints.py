@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.bounds import position_bounds
 from standup.model.envelope import TorqueSpeedEnvelope
@@ -28,24 +29,22 @@ class Bounds:
     usage_max: float = 1.0
 
 
-def problem_bounds(model, config: dict) -> Bounds:
+def problem_bounds(model, config: Config) -> Bounds:
     """The limits of ``standup check`` (``[checks]``: position range, velocity and effort fractions, ZMP
     margin, and the motors' torque-speed line of ``standup.model.envelope``), tightened by the ``[optimal]``
     headroom so that the optimum passes the check, which judges the cubic spline through the route's
     10 ms samples rather than the solver's quintic (see ``CONSTRAINTS``)."""
-    c, o, lim = config["checks"], config["optimal"], model.limits
-    if not o["headroom"] < 1.0:
-        raise InputError("optimal.headroom", f"must be below 1 (a share of each limit), not {o['headroom']}")
-    lower, upper = position_bounds(model, config)
-    shrink = o["position_headroom_rad"]
-    margin = c["zmp_margin_m"] + o["zmp_headroom_m"]
+    c, o, lim = config.checks, config.optimal, model.limits
+    lower, upper = position_bounds(model, config.checks)
+    shrink = o.position_headroom_rad
+    margin = c.zmp_margin_m + o.zmp_headroom_m
     lo, hi = model.heel_x + margin, model.toe_x - margin
     if lo >= hi:
         raise InputError("checks.zmp_margin_m", f"margin {margin} m leaves no room on a {model.toe_x - model.heel_x} m sole")
-    keep = 1.0 - o["headroom"]
+    keep = 1.0 - o.headroom
     envelope = TorqueSpeedEnvelope.from_config(config)
-    return Bounds(lower + shrink, upper - shrink, keep * c["velocity_limit_fraction"] * np.asarray(lim.velocity, float),
-                  keep * c["effort_limit_fraction"] * np.asarray(lim.effort, float), lo, hi,
+    return Bounds(lower + shrink, upper - shrink, keep * c.velocity_limit_fraction * np.asarray(lim.velocity, float),
+                  keep * c.effort_limit_fraction * np.asarray(lim.effort, float), lo, hi,
                   envelope.stall_torque_nm, envelope.no_load_speed_rad_s, keep)
 
 

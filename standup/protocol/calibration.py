@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-import copy
 import json
 import os
 import shutil
 import statistics
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_json, atomic_write_text, csv_text
 from standup.model.postures import postures_path
@@ -33,17 +33,15 @@ WINNER_DIR = "winner"
 
 
 # --------------------------------------------------------------------------- what a run is
-def config_with_params(config: dict, params: dict[str, float]) -> dict:
-    """A copy of ``config`` whose ``[learning]`` section carries ``params``."""
-    out = copy.deepcopy(config)
-    out["learning"].update({name: float(value) for name, value in params.items()})
-    return out
+def config_with_params(config: Config, params: dict[str, float]) -> Config:
+    """``config`` whose ``[learning]`` section carries ``params`` (values checked by the caller)."""
+    return replace(config, learning=replace(config.learning, **{name: float(value) for name, value in params.items()}))
 
 
-def config_fingerprint(config: dict) -> str:
+def config_fingerprint(config: Config) -> str:
     """Fingerprint of the configuration minus the calibrated parameters (which each run sets itself)
     and minus ``[calibration]`` keys that do not change any run (run counts, workers, the default grid)."""
-    reduced = copy.deepcopy(config)
+    reduced = config.as_dict()
     for name in PARAMETERS:
         reduced.get("learning", {}).pop(name, None)
     calibration = reduced.get("calibration", {})
@@ -63,7 +61,7 @@ def files_digest(files: dict[str, str]) -> str:
     return fingerprint(files)
 
 
-def make_payload(model, config: dict, with_outputs: bool) -> dict:
+def make_payload(model, config: Config, with_outputs: bool) -> dict:
     """What every worker needs for a learning run: the configuration and the model files."""
     files = model_files(model)
     return {"config": config, "model_files": files, "model_digest": files_digest(files),
@@ -224,12 +222,12 @@ def calibration_csv_text(records: list[dict]) -> str:
     return _csv_text(CALIBRATION_COLUMNS, rows)
 
 
-def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, out_dir: str | Path = ".",
+def run_calibration(model, config: Config, grid: Grid, runs: int | None = None, out_dir: str | Path = ".",
                     workers: int | None = None, backend: str = "local", address: str | None = None,
                     progress: bool = True, task: Callable = learning_task, payload: Any = None,
                     engine=None) -> CalibrationResult:
     """The calibration sweep: every set of ``grid`` learned ``runs`` times (default
-    ``config["calibration"]["runs"]``), each set scored by its mean final reward.
+    ``config.calibration.runs``), each set scored by its mean final reward.
 
     Writes into ``out_dir``: ``runs/`` (one JSON per finished run, written as it finishes),
     ``calibration.csv``, ``best_params.json``, ``config.toml``, ``grid.toml``. Started again with the same
@@ -238,10 +236,10 @@ def run_calibration(model, config: dict, grid: Grid, runs: int | None = None, ou
     ``engine``: an open backend (``open_backend``) to run on, left open; by default one is opened from
     ``workers``/``backend``/``address`` and closed at the end.
     """
-    runs = int(config["calibration"]["runs"] if runs is None else runs)
+    runs = int(config.calibration.runs if runs is None else runs)
     if runs < 1:
         raise InputError("--runs", f"must be at least 1, not {runs}")
-    base_seed = int(config["calibration"]["seed"])
+    base_seed = int(config.calibration.seed)
     if payload is None:
         payload = make_payload(model, config, with_outputs=False)
     description = {"stage": "calibration", "grid": grid.to_dict(), "runs": runs, "seed": base_seed,
@@ -341,11 +339,11 @@ def pick_winner(records: list[dict]) -> dict:
     return max(records, key=lambda r: (r["reward"], -r["run"]))
 
 
-def run_best(model, config: dict, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
+def run_best(model, config: Config, params: dict[str, float], runs: int | None = None, out_dir: str | Path = ".",
              workers: int | None = None, backend: str = "local", address: str | None = None,
              progress: bool = True, calibrated_with: str | None = None, task: Callable = learning_task,
              payload: Any = None, engine=None) -> BestResult:
-    """Learn ``runs`` times (default ``config["calibration"]["best_runs"]``) with ``params`` and keep the
+    """Learn ``runs`` times (default ``config.calibration.best_runs``) with ``params`` and keep the
     run with the highest reward.
 
     Writes into ``out_dir``: ``runs/runNN.json`` and ``runs/runNN/`` (each run's learn outputs, written as
@@ -354,11 +352,11 @@ def run_best(model, config: dict, params: dict[str, float], runs: int | None = N
     ``calibrated_with``: the config fingerprint recorded in best_params.json (a mismatch adds a warning).
     ``engine``: an open backend to run on, left open (as for ``run_calibration``).
     """
-    runs = int(config["calibration"]["best_runs"] if runs is None else runs)
+    runs = int(config.calibration.best_runs if runs is None else runs)
     if runs < 1:
         raise InputError("--runs", f"must be at least 1, not {runs}")
     params = {name: check_param_value(name, params[name], "params") for name in PARAMETERS}
-    base_seed = int(config["calibration"]["seed"])
+    base_seed = int(config.calibration.seed)
     if payload is None:
         payload = make_payload(model, config, with_outputs=True)
     run_config = config_with_params(config, params)

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import copy
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from standup.config.load import config_to_toml
+from standup.config.sections import Config
 from standup.evaluate.comparison import stock_motion, write_comparison
 from standup.evaluate.energy import motion_from_route
 from standup.evaluate.paper import paper_results
@@ -22,15 +22,12 @@ GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
 EVALUATION_SECTIONS = ("evaluation", "sensor_log", "reproduce", "compare", "ppo")
 
 
-def quick_config(config: dict) -> dict:
+def quick_config(config: Config) -> Config:
     """``config`` with ``[reproduce.quick]`` applied: fewer episodes, runs and grid values."""
-    q = config["reproduce"]["quick"]
-    out = copy.deepcopy(config)
-    out["learning"]["episodes"] = q["episodes"]
-    out["calibration"]["runs"] = q["runs"]
-    out["calibration"]["best_runs"] = q["best_runs"]
-    out["calibration"]["grid"] = {k: list(q[k]) for k in GRID_KEYS}
-    return out
+    q = config.reproduce.quick
+    grid = replace(config.calibration.grid, **{k: getattr(q, k) for k in GRID_KEYS})
+    return replace(config, learning=replace(config.learning, episodes=q.episodes),
+                   calibration=replace(config.calibration, runs=q.runs, best_runs=q.best_runs, grid=grid))
 
 
 class StageClock:
@@ -59,7 +56,7 @@ class ReproduceResult:
     notes: list[str] = field(default_factory=list)
 
 
-def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False, workers: int | None = None,
+def run_reproduce(model, config: Config, out_dir: str | Path, quick: bool = False, workers: int | None = None,
                   backend: str = "local", progress: bool = True, address: str | None = None) -> ReproduceResult:
     """Calibrate, learn the best of N, resample the winner to the 4 s routine, evaluate it against the
     stock routine and write ``report.md`` beside the paper's numbers. ``config`` is used as is
@@ -79,15 +76,15 @@ def run_reproduce(model, config: dict, out_dir: str | Path, quick: bool = False,
         engine.close()
 
 
-def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bool) -> ReproduceResult:
+def _reproduce_on(engine, model, cfg: Config, out: Path, quick: bool, progress: bool) -> ReproduceResult:
     from standup.protocol.calibration import config_fingerprint, make_payload, run_best, run_calibration
     from standup.protocol.grid import grid_from_mapping
 
     start = time.perf_counter()
     cpu_start = time.process_time()
     atomic_write_text(out / "config.toml", config_to_toml(cfg))
-    learn_cfg = {k: v for k, v in cfg.items() if k not in EVALUATION_SECTIONS}
-    grid = grid_from_mapping(cfg["calibration"]["grid"], "config [calibration.grid]", cfg["learning"])
+    learn_cfg = cfg.without(*EVALUATION_SECTIONS)
+    grid = grid_from_mapping(cfg.calibration.grid.as_dict(), "config [calibration.grid]", cfg.learning.as_dict())
     evaluation_payload = {**make_payload(model, cfg, with_outputs=False)}
     optimum = engine.submit(optimum_task, evaluation_payload)  # first in the queue: beside the sweep's runs
     stages = StageClock()
@@ -109,9 +106,9 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
         notes.append(f"the best route did not stand up (outcome '{result.greedy_outcome}'): its evaluation "
                      "compares a failed motion with the stock routine")
     learned = result.greedy_route
-    if abs(routine.duration_s - cfg["evaluation"]["routine_duration_s"]) > 1e-9:
+    if abs(routine.duration_s - cfg.evaluation.routine_duration_s) > 1e-9:
         notes.append(f"the resampled routine lasts {routine.duration_s} s but the stock routine "
-                     f"{cfg['evaluation']['routine_duration_s']} s ([resample] vs [evaluation])")
+                     f"{cfg.evaluation.routine_duration_s} s ([resample] vs [evaluation])")
     write_route_csv(out / "route_learned.csv", learned)
     write_route_csv(out / "route_4s.csv", routine)
     motion = motion_from_route(routine, cfg, "Q-learning")
@@ -137,7 +134,7 @@ def _reproduce_on(engine, model, cfg: dict, out: Path, quick: bool, progress: bo
         "calibration_sets": len(grid), "runs_per_set": cal.runs_per_set, "best_runs": len(best.records),
         "winner_run": winner["run"], "winner_seed": winner["seed"], "winner_reward": winner["reward"],
         "paper_pick_run": paper_pick["run"], "paper_pick_reward": paper_pick["reward"],
-        "selection": "highest reward passing standup check" if cfg["reproduce"]["require_check"] else "highest reward",
+        "selection": "highest reward passing standup check" if cfg.reproduce.require_check else "highest reward",
         "winner_outcome": result.greedy_outcome, "learned_duration_s": learned.duration_s,
         "wall_s": wall, "cpu_s": cpu, "runs": len(cal.records) + len(best.records),
         "runs_ran": cal.ran + best.ran, "runs_reused": cal.reused + best.reused, "workers": cal.workers,
@@ -169,10 +166,10 @@ def optimum_task(payload: dict) -> tuple:
     model, cfg, notes = worker_model(payload), payload["config"], []
     if optimal_motion("auto", model, cfg, progress=False, notes=notes) is None:
         return None, notes
-    return solve_optimal_route(model, cfg, cfg["evaluation"]["routine_duration_s"]), notes  # solved just now
+    return solve_optimal_route(model, cfg, cfg.evaluation.routine_duration_s), notes  # solved just now
 
 
-def optimal_from_worker(solved: tuple, model, cfg: dict, notes: list[str]):
+def optimal_from_worker(solved: tuple, model, cfg: Config, notes: list[str]):
     """The optimum as a Motion for the comparison from ``optimum_task``'s answer (None when it did not
     solve; its notes join ``notes``, once)."""
     from standup.optimal.column import optimal_motion, remember_optimal_route
@@ -181,7 +178,7 @@ def optimal_from_worker(solved: tuple, model, cfg: dict, notes: list[str]):
     notes += [n for n in solved_notes if n not in notes]
     if route is None:
         return None
-    remember_optimal_route(model, cfg, cfg["evaluation"]["routine_duration_s"], route)
+    remember_optimal_route(model, cfg, cfg.evaluation.routine_duration_s, route)
     return optimal_motion("auto", model, cfg, notes=notes)
 
 
@@ -193,7 +190,7 @@ def mujoco_task(payload: dict, routine, out_dir, optimal_route) -> tuple:
 
     model, cfg, notes = worker_model(payload), payload["config"], []
     if optimal_route is not None:
-        remember_optimal_route(model, cfg, cfg["evaluation"]["routine_duration_s"], optimal_route)
+        remember_optimal_route(model, cfg, cfg.evaluation.routine_duration_s, optimal_route)
     return mujoco_column(model, cfg, routine, out_dir, notes), notes
 
 
@@ -214,8 +211,7 @@ def spread_on(engine, payload: dict, best, stock_metrics: dict) -> tuple[list[di
     from standup.protocol.run_spread import run_route, spread_summary
 
     model = worker_model(payload)
-    params_cfg = config_with_params({k: v for k, v in payload["config"].items() if k not in EVALUATION_SECTIONS},
-                                    best.params)
+    params_cfg = config_with_params(payload["config"].without(*EVALUATION_SECTIONS), best.params)
     jobs = []
     for record in sorted(best.records, key=lambda r: r["run"]):
         route = run_route(best.out_dir, record, model, params_cfg)
@@ -225,7 +221,7 @@ def spread_on(engine, payload: dict, best, stock_metrics: dict) -> tuple[list[di
     return rows, spread_summary(rows)
 
 
-def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
+def select_winner(model, cfg: Config, learn_cfg: Config, best, notes: list[str]):
     """The run whose route becomes the routine: (record, LearningResult, 4 s routine, the paper's pick).
 
     The paper keeps the highest reward. With ``[reproduce] require_check`` we keep the highest-reward
@@ -247,7 +243,7 @@ def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
             notes.append(f"re-running run {record['run']} gave reward {result.greedy_reward} instead of {record['reward']}")
         routine = route_4s(result.greedy_route, model, cfg)
         first = first or (record, result, routine)
-        if not cfg["reproduce"]["require_check"]:
+        if not cfg.reproduce.require_check:
             break
         report = check_route(routine, model, cfg)
         if report.passed:
@@ -259,7 +255,7 @@ def select_winner(model, cfg: dict, learn_cfg: dict, best, notes: list[str]):
             return record, result, routine, paper_pick
         if result.greedy_outcome != "stood":
             break
-    if cfg["reproduce"]["require_check"]:
+    if cfg.reproduce.require_check:
         notes.append("no run of the best set that stood up has a 4 s routine passing standup check; "
                      "kept the highest reward (the paper's rule): do not send it to a robot")
     return (*first, paper_pick)
