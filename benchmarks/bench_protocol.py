@@ -65,8 +65,8 @@ def compile_s(cache_dir: str) -> float:
 
 def subset_jobs(config: dict, n_runs: int):
     """``n_runs`` runs spread evenly over the default sweep."""
-    jobs = calibration_jobs(default_grid(config), int(config["calibration"]["runs"]),
-                            int(config["calibration"]["seed"]))
+    jobs = calibration_jobs(default_grid(config), int(config.calibration.runs),
+                            int(config.calibration.seed))
     return jobs[::max(1, len(jobs) // n_runs)][:n_runs]
 
 
@@ -134,7 +134,7 @@ def optimum_s(model, config) -> float:
     from standup.optimal.column import solve_optimal_route
 
     start = time.perf_counter()
-    solve_optimal_route(model, config, config["evaluation"]["routine_duration_s"])
+    solve_optimal_route(model, config, config.evaluation.routine_duration_s)
     return time.perf_counter() - start
 
 
@@ -145,7 +145,7 @@ def evaluation_s(model, config) -> float:
     from standup.evaluate.energy import evaluate_motion, motion_from_route
     from standup.evaluate.routines import stock_routine
 
-    ev = config["evaluation"]
+    ev = config.evaluation
     routine = stock_routine(model, ev["routine_duration_s"], ev["dt_s"])
     check_route(routine, model, config)  # first call: imports, outside the timing
     start = time.perf_counter()
@@ -182,7 +182,7 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp(prefix="bench-protocol-"))
     report = {"machine": {"cores": local_cores(), "python": platform.python_version(),
                           "load_average_start": os.getloadavg()},
-              "episodes_per_run": config["learning"]["episodes"]}
+              "episodes_per_run": config.learning.episodes}
     try:
         cold = tmp / "numba-cold"
         report["compile_s"] = {"cold": compile_s(str(cold)), "from_cache": compile_s(str(cold))}

@@ -15,8 +15,6 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Functions still on the dict style on purpose: the numba parameter-vector packing, which the speed
 #: branch rewrites from one declared field order (issue 14). Converted and removed from here after it merges.
 PENDING = {
-    ("standup/sim/step.py", "sim_params"),
-    ("standup/learn/qlambda.py", "learning_params"),
 }
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -56,13 +58,13 @@ def test_the_learner_vector_holds_the_configured_values_at_their_indices(model):
 def test_packing_refuses_a_missing_or_unknown_derived_value_and_an_uncoded_choice():
     layout = VectorLayout((Field("A", "sim.control_dt_s"), Field("B", size=2),
                            Field("C", "sim.command_hold", codes={"ramp": 1.0})))
-    config = {"sim": {"control_dt_s": 0.05, "command_hold": "ramp"}}
+    config = SimpleNamespace(sim=SimpleNamespace(control_dt_s=0.05, command_hold="ramp"))
     np.testing.assert_array_equal(layout.pack(config, {"B": [2.0, 3.0]}), [0.05, 2.0, 3.0, 1.0])
     with pytest.raises(ValueError, match="missing"):
         layout.pack(config, {})
     with pytest.raises(ValueError, match="unknown"):
         layout.pack(config, {"B": [0.0, 0.0], "D": 1.0})
     with pytest.raises(ValueError, match="no code"):
-        layout.pack({"sim": {"control_dt_s": 0.05, "command_hold": "step"}}, {"B": [0.0, 0.0]})
+        layout.pack(SimpleNamespace(sim=SimpleNamespace(control_dt_s=0.05, command_hold="step")), {"B": [0.0, 0.0]})
     with pytest.raises(ValueError, match="repeated"):
         VectorLayout((Field("A"), Field("A")))

@@ -56,13 +56,12 @@ class VectorLayout:
         return out
 
 
-def config_number(config: dict, field: Field) -> float:
-    """The number a configuration field stands for (its value, its code, or 1.0 / 0.0 for a boolean)."""
-    section, _, name = field.key.rpartition(".")
+def config_number(config, field: Field) -> float:
+    """The number a configuration field (``section.key`` of a Config) stands for: its value, its code,
+    or 1.0 / 0.0 for a boolean."""
     value = config
-    for part in section.split("."):
-        value = value[part]
-    value = value[name]
+    for part in field.key.split("."):
+        value = getattr(value, part)
     if field.codes is not None:
         if value not in field.codes:
             raise ValueError(f"'{field.key}' = {value!r} has no code (known: {', '.join(field.codes)})")
