@@ -448,7 +448,7 @@ def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step
     weight = scaled_torque_weight(model, SagittalModel(), config.reward.torque_weight,
                                   config.reduce.reward_check_samples)
     # [electrical] describes NAO's motors; Talos's torques are far beyond them: no envelope limit here.
-    # The README's table of other robots was measured with the learner of that time (mean torque,
+    # The table of other robots the README once held was measured with the learner of that time (mean torque,
     # stand 3, 1 rad/s clip and velocity range, ZMP margin 0, alpha 0.3, lambda 0.8, half-life 2250):
     # those settings are pinned here.
     (tmp_path / "w.toml").write_text(
@@ -461,3 +461,16 @@ def test_talos_stands_with_the_scaled_torque_weight_and_the_papers_velocity_step
     assert code == 0
     assert summary["episode_outcomes"]["stood"] > 0
     assert summary["greedy_outcome"] == "stood"
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_humanoids_page_table_is_what_reduce_gives(name, reduced):
+    """docs/humanoids.md's row of each shipped robot: total mass, sole edges, Stand and Crouch of a fresh
+    reduction (the mass also against the full model's, computed by Pinocchio)."""
+    model, _ = reduced(name)
+    assert model.total_mass == pytest.approx(pin.computeTotalMass(full_robot(name)), abs=1e-9)
+    q = lambda p: ", ".join(f"{x:.3f}" for x in model.posture(p))  # noqa: E731
+    row = (f"| {name:<5} | {model.total_mass:.2f} | {1000 * model.heel_x:.0f}, {1000 * model.toe_x:.0f} | "
+           f"{q('stand')} | {q('crouch')} |")
+    page = (Path(__file__).parents[1] / "docs" / "humanoids.md").read_text().splitlines()
+    assert row in page, f"docs/humanoids.md has no row {row!r}"

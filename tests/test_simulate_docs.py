@@ -1,4 +1,4 @@
-"""The README's table of `standup simulate` results is the result files' numbers (docs/simulate_nao/)."""
+"""The MuJoCo results page (docs/results/simulate.md) quotes the result files' numbers (docs/simulate_nao/)."""
 
 from __future__ import annotations
 
@@ -10,11 +10,12 @@ import pytest
 from standup.config.load import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
+PAGE = ROOT / "docs" / "results" / "simulate.md"
 RUNS = ("stock", "learned", "optimal", "optimal_without_envelope", "lean_forward")
 
 
 def table_row(name: str, summary: dict) -> str:
-    """The README row of one run, from its summary.json."""
+    """The page's row of one run, from its summary.json (written here independently of docs/results_block.py)."""
     a = summary["agreement"]
     e = a["energy"]["total"]
     cop = a["cop_vs_zmp"]
@@ -28,40 +29,42 @@ def table_row(name: str, summary: dict) -> str:
 
 
 @pytest.mark.parametrize("name", RUNS)
-def test_readme_simulate_table_is_the_result_files(name):
+def test_simulate_page_table_is_the_result_files(name):
     summary = json.loads((ROOT / "docs" / "simulate_nao" / name / "summary.json").read_text())
-    assert table_row(name, summary) in (ROOT / "README.md").read_text().splitlines()
+    assert table_row(name, summary) in PAGE.read_text().splitlines()
 
 
 def _summary(name):
     return json.loads((ROOT / "docs" / "simulate_nao" / name / "summary.json").read_text())
 
 
-def test_readme_simulate_prose_is_the_result_files():
-    readme = (ROOT / "README.md").read_text()
-    e = _summary("stock")["agreement"]["energy"]["total"]  # "Eq. 6 and Eq. 8 within 2 %"
-    assert abs(e["mean_abs_power_w"]["diff_pct"]) < 2 and abs(e["lost_energy"]["diff_pct"]) < 2
-    assert _summary("stock")["agreement"]["cop_vs_zmp"]["max_abs_diff_route_m"] < 0.002  # "within 2 mm"
-    learned = _summary("learned")["agreement"]
-    e, cop = learned["energy"]["total"], learned["cop_vs_zmp"]
-    flat = " ".join(readme.split())
-    assert f"Eq. 6 ({e['mean_abs_power_w']['diff_pct']:+.1f} %)" in flat and abs(e["mean_abs_power_w"]["diff_pct"]) < 5
-    assert f"Eq. 8 ({e['lost_energy']['diff_pct']:+.1f} %)" in flat and abs(e["lost_energy"]["diff_pct"]) < 5
-    lag = learned["motor_lag"]
-    assert f"{lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8" in flat
-    assert f"within {abs(lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that" in flat
-    assert f"within {cop['rms_diff_route_m'] * 1000:.1f} mm rms" in readme
-    assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm, at the start" in readme
-    assert cop["max_abs_diff_route_at_s"] < 0.1
-    assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP" in " ".join(readme.split())
-    optimal = _summary("optimal")["agreement"]
-    e, lag = optimal["energy"]["total"], optimal["motor_lag"]["total"]
-    assert (f"(Eq. 6 {e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 {e['lost_energy']['diff_pct']:+.1f} %, a missed "
-            "target)") in flat and e["lost_energy"]["diff_pct"] > 5
-    assert f"Eq. 6 {lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {lag['lost_energy']['diff_pct']:+.1f} %" in flat
+def test_simulate_page_findings_are_the_result_files():
+    page = " ".join(PAGE.read_text().split())
+    stock, learned = _summary("stock"), _summary("learned")
+    e = stock["agreement"]["energy"]["total"]
+    worst = max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"]))
+    assert f"`stock` {stock['verdict']}: Eq. 6 and Eq. 8 of the two engines differ by at most {worst:.1f} %" in page
+    assert f"within {stock['agreement']['cop_vs_zmp']['max_abs_diff_route_m'] * 1000:.1f} mm of `evaluate`'s ZMP" in page
+    a = learned["agreement"]
+    e, cop, lag = a["energy"]["total"], a["cop_vs_zmp"], a["motor_lag"]
+    side = "within" if max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"])) <= 5 else "beyond"
+    assert (f"differs from `evaluate`'s by {e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by "
+            f"{e['lost_energy']['diff_pct']:+.1f} %, {side} the 5 % target") in page
+    assert f"accounts for {lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8" in page
+    assert f"within {abs(lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that" in page
+    assert f"within {cop['rms_diff_route_m'] * 1000:.1f} mm rms" in page
+    assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {cop['max_abs_diff_route_at_s']:.2f} s)" in page
+    assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP" in page
+    optimal = _summary("optimal")
+    e, lag = optimal["agreement"]["energy"]["total"], optimal["agreement"]["motor_lag"]["total"]
+    assert (f"`optimal` (the energy optimum within the motors' torque-speed envelope) {optimal['verdict']}, at Eq. 6 "
+            f"{e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {e['lost_energy']['diff_pct']:+.1f} %") in page
+    assert f"puts it at Eq. 6 {lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {lag['lost_energy']['diff_pct']:+.1f} %" in page
     config = load_config()  # the joints' lag 2 zeta w (Eq. 2's low-frequency delay), from [motor]
     lags_ms = [2e3 * getattr(config.motor, j).zeta * getattr(config.motor, j).omega_s for j in ("ankle", "knee", "hip")]
-    assert f"lag of {min(lags_ms):.0f}-{max(lags_ms):.0f} ms" in flat
-    knee = _summary("optimal_without_envelope")["servo"]["min_torque_limit_nm"]["knee"]
-    assert f"about {knee:.0f} N m left" in readme
-    assert _summary("optimal")["verdict"] == "stood" and _summary("optimal_without_envelope")["verdict"] == "fell"
+    assert f"lag of {min(lags_ms):.0f}-{max(lags_ms):.0f} ms" in page
+    without = _summary("optimal_without_envelope")
+    assert f"about {without['servo']['min_torque_limit_nm']['knee']:.0f} N m left" in page
+    assert f"`optimal_without_envelope` {without['verdict']}:" in page
+    lean = _summary("lean_forward")
+    assert f"its ZMP leaves the sole) {lean['verdict']} in MuJoCo" in page

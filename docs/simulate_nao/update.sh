@@ -20,3 +20,4 @@ run optimal docs/optimal_nao/route_optimal_lost_energy.csv
 run optimal_without_envelope docs/optimal_nao/route_optimal_lost_energy_without_envelope.csv
 run lean_forward docs/simulate_nao/lean_forward_route.csv
 .venv/bin/python docs/simulate_nao/reproduce_column.py  # the MuJoCo column of docs/reproduce_nao
+.venv/bin/python docs/results_block.py  # the results pages and the README from the new files

@@ -7,7 +7,10 @@ Actions: the simulator's 9 (``standup.sim.step``). Exploration: epsilon-greedy, 
 ``epsilon_half_life_episodes``; greedy ties are broken at random. Watkins: traces are cut after an
 exploratory action. Traces are "replacing" by default (a visit sets e(s, a) = 1 and clears the other
 actions of s): the agent stays many control steps in one coarse bin, where accumulating traces
-would grow far past 1. Traces are kept as a short sparse list (dropped below ``trace_cutoff``).
+would grow far past 1. Only the live traces are kept: a compact list of (state-action, value), scanned
+on a visit, each dropped as soon as it decays below ``trace_cutoff`` (so an entry lives at most
+log(cutoff) / log(gamma lambda) greedy steps: 7 at the defaults); the plain reference learner of the
+tests drops its traces at the same threshold.
 A run is bit-for-bit reproducible from its seed: the random numbers come from a SplitMix64 stream
 held in an array, and nothing else is random.
 """
@@ -22,16 +25,35 @@ import numpy as np
 from numba import njit
 
 from standup.config.sections import Config
+from standup.config.vector import Field, VectorLayout
 from standup.io.exceptions import InputError
 from standup.model import kernel
 from standup.model.motor import MotorModel
 from standup.model.route import Route
 from standup.sim import step as sim
 
-# Learning parameter vector layout (float64).
-L_ALPHA, L_LAMBDA, L_GAMMA, L_EPS0, L_EPS_HALF, L_EPS_MIN, L_CUTOFF, L_REPLACING = range(8)
-L_ANGLE_BIN, L_VEL_BIN, L_ANKLE_LO, L_KNEE_LO, L_NA, L_NK, L_NV, L_VHALF = range(8, 16)
-N_LEARN = 16
+#: The learner's parameter vector (float64), in this order: each field's name is its index constant in
+#: this module (L_ALPHA, ...; N_LEARN the length); a dotted key says which configuration value it copies,
+#: the binning fields are derived by ``learning_params`` from the model's limits and several keys.
+LEARN_FIELDS = VectorLayout((
+    Field("L_ALPHA", "learning.learning_rate"),
+    Field("L_LAMBDA", "learning.trace_decay"),
+    Field("L_GAMMA", "learning.discount"),
+    Field("L_EPS0", "learning.epsilon_start"),
+    Field("L_EPS_HALF", "learning.epsilon_half_life_episodes"),
+    Field("L_EPS_MIN", "learning.epsilon_min"),
+    Field("L_CUTOFF", "learning.trace_cutoff"),
+    Field("L_REPLACING", "learning.trace_kind", codes={"replacing": 1.0, "accumulating": 0.0}),
+    Field("L_ANGLE_BIN", "learning.angle_bin_rad"),
+    Field("L_VEL_BIN", "learning.velocity_bin_rad_s"),
+    Field("L_ANKLE_LO"),  # lowest ankle angle of the bins, rad
+    Field("L_KNEE_LO"),
+    Field("L_NA"),  # ankle, knee angle bins; velocity bins per joint; velocity bins either side of 0
+    Field("L_NK"),
+    Field("L_NV"),
+    Field("L_VHALF"),
+))
+globals().update(LEARN_FIELDS.constants("N_LEARN"))
 
 OUTCOME_NAMES = sim.OUTCOMES  # index = outcome code
 
@@ -61,29 +83,17 @@ class LearningResult:
 # ------------------------------------------------------------------ layout
 def learning_params(model, config: Config) -> np.ndarray:
     """The learner's parameter vector (binning from the model's limits and the config)."""
-    ln, rw = config["learning"], config["reward"]
-    p = np.zeros(N_LEARN)
-    p[L_ALPHA] = ln["learning_rate"]
-    p[L_LAMBDA] = ln["trace_decay"]
-    p[L_GAMMA] = ln["discount"]
-    p[L_EPS0] = ln["epsilon_start"]
-    p[L_EPS_HALF] = ln["epsilon_half_life_episodes"]
-    p[L_EPS_MIN] = ln["epsilon_min"]
-    p[L_CUTOFF] = ln["trace_cutoff"]
-    p[L_REPLACING] = 1.0 if ln["trace_kind"] == "replacing" else 0.0
-    abin, vbin = ln["angle_bin_rad"], ln["velocity_bin_rad_s"]
-    p[L_ANGLE_BIN], p[L_VEL_BIN] = abin, vbin
-    tol = rw["limit_tolerance_rad"]
+    ln = config.learning
+    abin, vbin = ln.angle_bin_rad, ln.velocity_bin_rad_s
+    tol = config.reward.limit_tolerance_rad
     lo, hi = model.limits.lower - tol, model.limits.upper + tol
-    p[L_ANKLE_LO], p[L_KNEE_LO] = lo[0], lo[1]
-    p[L_NA] = max(1, math.ceil((hi[0] - lo[0]) / abin))
-    p[L_NK] = max(1, math.ceil((hi[1] - lo[1]) / abin))
     half = max(0, math.ceil(velocity_range(model, config) / vbin - 0.5))
-    p[L_VHALF] = half
-    p[L_NV] = 2 * half + 1
-    if n_states(p) > ln["max_states"]:
+    p = LEARN_FIELDS.pack(config, {
+        "L_ANKLE_LO": lo[0], "L_KNEE_LO": lo[1], "L_NA": max(1, math.ceil((hi[0] - lo[0]) / abin)),
+        "L_NK": max(1, math.ceil((hi[1] - lo[1]) / abin)), "L_NV": 2 * half + 1, "L_VHALF": half})
+    if n_states(p) > ln.max_states:
         raise InputError("[learning]", f"angle_bin_rad, velocity_bin_rad_s and velocity_range_fraction make "
-                         f"{n_states(p)} states, more than max_states = {ln['max_states']}")
+                         f"{n_states(p)} states, more than max_states = {ln.max_states}")
     return p
 
 
@@ -100,7 +110,7 @@ def n_states(lp: np.ndarray) -> int:
 
 
 # -------------------------------------------------------------- compiled
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _next_u64(rng):
     """SplitMix64: advance rng[0] (uint64) and return the next 64-bit output."""
     rng[0] += np.uint64(0x9E3779B97F4A7C15)
@@ -110,19 +120,19 @@ def _next_u64(rng):
     return z ^ (z >> np.uint64(31))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def uniform(rng):
     """A float in [0, 1) with 53 random bits."""
     return float(_next_u64(rng) >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def randint(rng, n):
     """An integer in 0..n-1."""
     return int(uniform(rng) * n)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def state_index(lp, x):
     """Discrete state of the simulator state ``x``."""
     na = int(lp[L_NA])
@@ -140,7 +150,7 @@ def state_index(lp, x):
     return ((ia * nk + ik) * nv + va) * nv + vk
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def greedy_action(q, s, rng, random_ties):
     """argmax_a Q(s, a); ties broken at random (``random_ties``) or to the lowest action."""
     best = q[s, 0]
@@ -159,47 +169,48 @@ def greedy_action(q, s, rng, random_ties):
     return choice
 
 
-@njit(cache=True)
-def _trace_remove(i, keys, values, where, count):
-    """Drop trace entry i (swap with the last); returns the new count."""
-    where[keys[i]] = -1
+@njit(cache=True, error_model="numpy", inline="always")
+def _trace_remove(i, keys, values, count):
+    """Drop trace entry i (the last entry takes its place); returns the new count."""
     last = count - 1
     if i != last:
         keys[i] = keys[last]
         values[i] = values[last]
-        where[keys[i]] = i
     return last
 
 
-@njit(cache=True)
-def _trace_clear(keys, where, count):
-    for i in range(count):
-        where[keys[i]] = -1
-    return 0
+@njit(cache=True, error_model="numpy", inline="always")
+def _trace_visit(s, a, n_actions, replacing, keys, values, count):
+    """Mark (s, a) visited: replacing sets e = 1 and clears s's other actions; accumulating adds 1.
 
-
-@njit(cache=True)
-def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
-    """Mark (s, a) visited: replacing sets e = 1 and clears s's other actions; accumulating adds 1."""
+    The live entries are found by a scan of the short list (no index over the Q table): replacing
+    traces hold at most one entry per state, since a visit clears the state's other actions."""
     key = s * n_actions + a
+    i = -1
     if replacing:
-        for b in range(n_actions):
-            if b != a:
-                other = where[s * n_actions + b]
-                if other >= 0:
-                    count = _trace_remove(other, keys, values, where, count)
-    i = where[key]
+        first = s * n_actions
+        for k in range(count):
+            if first <= keys[k] < first + n_actions:
+                if keys[k] == key:
+                    i = k
+                else:
+                    count = _trace_remove(k, keys, values, count)
+                break
+    else:
+        for k in range(count):
+            if keys[k] == key:
+                i = k
+                break
     if i < 0:
         if count == keys.shape[0]:  # full: drop the weakest entry
             weakest = 0
             for k in range(1, count):
                 if values[k] < values[weakest]:
                     weakest = k
-            count = _trace_remove(weakest, keys, values, where, count)
+            count = _trace_remove(weakest, keys, values, count)
         i = count
         keys[i] = key
         values[i] = 0.0
-        where[key] = i
         count += 1
     if replacing:
         values[i] = 1.0
@@ -208,8 +219,8 @@ def _trace_visit(s, a, n_actions, replacing, keys, values, where, count):
     return count
 
 
-@njit(cache=True)
-def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, keys, values, where, x, work):
+@njit(cache=True, error_model="numpy")
+def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, keys, values, x, work):
     """Learn episodes ``first``..``last - 1`` in place (Q table, rng, records); returns the steps."""
     n_actions = q.shape[1]
     alpha = lp[L_ALPHA]
@@ -231,13 +242,13 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
         outcome = sim.RUNNING
         while True:
             outcome = sim.sim_step(p, s, mot, x, work, action)
-            count = _trace_visit(state, action, n_actions, replacing, keys, values, where, count)
+            count = _trace_visit(state, action, n_actions, replacing, keys, values, count)
             if outcome != sim.RUNNING:
                 reward = sim.eq5_reward(s, outcome, sim.average_torque(s, x))
                 delta = reward - q[state, action]
                 for i in range(count):
                     flat[keys[i]] += alpha * delta * values[i]
-                count = _trace_clear(keys, where, count)
+                count = 0
                 rewards[episode] = reward
                 break
             state2 = state_index(lp, x)
@@ -256,11 +267,11 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
                 while i < count:
                     values[i] *= decay
                     if values[i] < cutoff:
-                        count = _trace_remove(i, keys, values, where, count)
+                        count = _trace_remove(i, keys, values, count)
                     else:
                         i += 1
             else:  # exploratory: Watkins cuts the traces
-                count = _trace_clear(keys, where, count)
+                count = 0
             state = state2
             action = action2
         steps[episode] = int(x[sim.X_STEPS])
@@ -269,7 +280,7 @@ def run_episodes(p, s, mot, lp, q, rng, first, last, rewards, steps, outcomes, k
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def greedy_rollout(p, s, mot, lp, q, rng, x, work, out):
     """Run the greedy policy (ties to the lowest action) from Crouch; ``out`` rows (max_steps + 1,
     15) get q, v, a, tau, zmp, com x, com z per sample. Returns (samples, outcome, reward)."""
@@ -286,7 +297,7 @@ def greedy_rollout(p, s, mot, lp, q, rng, x, work, out):
     return n + 1, outcome, sim.eq5_reward(s, outcome, sim.average_torque(s, x))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _record(x, out, n):
     for j in range(3):
         out[n, j] = x[sim.X_Q + j]
@@ -302,24 +313,27 @@ def _record(x, out, n):
 class Learner:
     """All arrays of one learning run (so it can advance in chunks and report progress)."""
 
-    def __init__(self, model, config: Config, seed: int):
+    def __init__(self, model, config: Config, seed: int, q_table: np.ndarray | None = None):
         self.model, self.config, self.seed = model, config, int(seed)
         self.p = kernel.kernel_params(model)
         self.s = sim.sim_params(model, config)
         self.mot = sim.motor_matrices(MotorModel.from_config(config, self.s[sim.DT]), config.sim.command_hold)
         self.lp = learning_params(model, config)
-        self.q = np.full((n_states(self.lp), sim.N_ACTIONS), float(config.learning.initial_q))
+        shape = (n_states(self.lp), sim.N_ACTIONS)
+        if q_table is None or q_table.shape != shape or q_table.dtype != np.float64:
+            q_table = np.empty(shape)
+        q_table.fill(float(config.learning.initial_q))  # an array reused run after run is filled in place
+        self.q = q_table
         self.rng = np.array([(self.seed * 0x2545F4914F6CDD1D + 1) % 2**64], dtype=np.uint64)
         cap = trace_capacity(config)
         self.keys = np.zeros(cap, dtype=np.int64)
         self.values = np.zeros(cap)
-        self.where = np.full(self.q.size, -1, dtype=np.int32)
         self.x = np.zeros(sim.N_STATE)
         self.work = kernel.scratch()
 
     def run(self, first: int, last: int, rewards, steps, outcomes) -> int:
         return int(run_episodes(self.p, self.s, self.mot, self.lp, self.q, self.rng, first, last, rewards,
-                                steps, outcomes, self.keys, self.values, self.where, self.x, self.work))
+                                steps, outcomes, self.keys, self.values, self.x, self.work))
 
     def rollout(self):
         out = np.zeros((int(self.s[sim.MAX_STEPS]) + 1, 15))
@@ -338,17 +352,20 @@ def trace_capacity(config: Config) -> int:
     return int(min(4096, max(64, math.ceil(math.log(ln.trace_cutoff) / math.log(decay)) + 2)))
 
 
-def learn(model, config: Config, seed: int, episodes: int | None = None, progress=None) -> LearningResult:
+def learn(model, config: Config, seed: int, episodes: int | None = None, progress=None,
+          q_table: np.ndarray | None = None) -> LearningResult:
     """One learning run of Watkins Q(lambda) on the stand-up simulator.
 
     ``config`` is a full configuration (``standup.config.load.load_config``); ``episodes`` overrides
     ``config.learning.episodes``; ``progress(episodes_done, episodes_total)`` is called
-    between chunks of episodes. The same seed gives the same result, bit for bit.
+    between chunks of episodes. The same seed gives the same result, bit for bit. ``q_table``: an
+    array to learn in (reset to ``initial_q``; used when its shape fits, and then it is the result's
+    ``q_table``), so that a worker's runs reuse one allocation.
     """
     total = int(config.learning.episodes if episodes is None else episodes)
     if total < 1:
         raise ValueError(f"episodes must be >= 1, not {total}")
-    learner = Learner(model, config, seed)
+    learner = Learner(model, config, seed, q_table)
     rewards = np.zeros(total)
     steps = np.zeros(total, dtype=np.int64)
     outcomes = np.zeros(total, dtype=np.int64)

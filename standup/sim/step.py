@@ -9,6 +9,7 @@ from numba import njit
 
 from standup.config.load import declared_setting
 from standup.config.sections import Config
+from standup.config.vector import Field, VectorLayout
 from standup.model import kernel
 from standup.model.envelope import TorqueSpeedEnvelope
 from standup.model.motor import MotorModel
@@ -18,35 +19,41 @@ N_ACTIONS = 9
 RUNNING, STOOD, FELL, LIMIT, TIMEOUT = 0, 1, 2, 3, 4
 OUTCOMES = ("running", "stood", "fell", "limit", "timeout")
 
-# Simulator parameter vector layout (float64).
-DT = 0
-DV = 1
-VCMD_MAX = 2     # 2: ankle, knee commanded-velocity clips, rad/s
-MAX_STEPS = 30    # control steps until the time-out
-LOWER = 4        # 3
-UPPER = 7        # 3
-LIMIT_TOL = 10
-STAND_Q = 11     # 3
-CROUCH_Q = 14    # 3
-PITCH_CROUCH = 17
-PITCH_STAND = 18
-TORSO_BLEND = 19  # 1.0 blend, 0.0 upright
-STAND_TOL = 20
-STILL_V = 21
-FALL_BY_HIP = 22  # 1.0 hip criterion, 0.0 ZMP
-ZMP_MARGIN = 23
-HIP_OVERHANG = 24
-R_FAIL = 25
-R_STAND = 26
-R_TIMEOUT = 27
-TORQUE_W = 28
-RAMP = 29         # 1.0 the command ramps over the step (exact FOH), 0.0 staircase (ZOH)
-ENV_STALL = 31    # joint stall torque of the torque-speed envelope, N m
-ENV_NO_LOAD = 32  # joint no-load speed of the envelope, rad/s
-ENV_ON = 33       # 1.0 leaving the envelope is a limit, 0.0 not checked
-TORQUE_SCALE = 34  # per-step torque = TORQUE_SCALE * sum |tau|: 1 "sum", 1/3 "mean"
-ROUTINE_STEPS = 35  # control steps of the sent routine ([resample] duration_s); 0: average over the episode
-N_SIM = 36
+#: The simulator's parameter vector (float64), in this order: each field's name is its index constant
+#: in this module (DT, DV, ...; N_SIM the length), a dotted key says which configuration value it copies,
+#: the others are derived by ``sim_params`` from the model and several keys.
+SIM_FIELDS = VectorLayout((
+    Field("DT", "sim.control_dt_s"),
+    Field("DV", "sim.velocity_increment_rad_s"),
+    Field("VCMD_MAX", size=2),  # ankle, knee commanded-velocity clips, rad/s
+    Field("MAX_STEPS"),  # control steps until the time-out
+    Field("LOWER", size=3),  # position range left as "limit", rad
+    Field("UPPER", size=3),
+    Field("LIMIT_TOL"),
+    Field("STAND_Q", size=3),
+    Field("CROUCH_Q", size=3),
+    Field("PITCH_CROUCH"),
+    Field("PITCH_STAND"),
+    Field("TORSO_BLEND", "sim.torso_pitch", codes={"blend": 1.0, "upright": 0.0}),
+    Field("STAND_TOL", "reward.stand_tolerance_rad"),
+    Field("STILL_V", "reward.still_velocity_rad_s"),
+    Field("FALL_BY_HIP", "sim.fall_criterion", codes={"hip": 1.0, "zmp": 0.0}),
+    Field("ZMP_MARGIN", "sim.zmp_margin_m"),
+    Field("HIP_OVERHANG", "sim.hip_overhang_m"),
+    Field("R_FAIL", "reward.fail"),
+    Field("R_STAND", "reward.stand"),
+    Field("R_TIMEOUT", "reward.timeout"),
+    Field("TORQUE_W", "reward.torque_weight"),
+    # "ramp": the command ramps over the step (exact FOH); "step": a staircase (ZOH)
+    Field("RAMP", "sim.command_hold", codes={"ramp": 1.0, "step": 0.0}),
+    Field("ENV_STALL"),  # joint stall torque of the torque-speed envelope, N m
+    Field("ENV_NO_LOAD"),  # joint no-load speed of the envelope, rad/s
+    Field("ENV_ON", "sim.torque_speed_limit"),  # leaving the envelope is a limit
+    # per-step torque = TORQUE_SCALE * sum |tau|
+    Field("TORQUE_SCALE", "reward.torque_measure", codes={"sum": 1.0, "mean": 1.0 / 3.0}),
+    Field("ROUTINE_STEPS"),  # control steps of the sent routine ([resample] duration_s); 0: average over the episode
+))
+globals().update(SIM_FIELDS.constants("N_SIM"))
 
 # Simulator state vector layout (float64).
 X_Q = 0          # 3 joint angles, rad
@@ -98,36 +105,17 @@ def command_velocity_limits(model, config: Config) -> np.ndarray:
 
 def sim_params(model, config: Config) -> np.ndarray:
     """The simulator's parameter vector from a ``SagittalModel`` and a full configuration."""
-    sim, reward = config["sim"], config["reward"]
-    dt = sim["control_dt_s"]
-    s = np.zeros(N_SIM)
-    s[DT] = dt
-    s[DV] = sim["velocity_increment_rad_s"]
-    s[VCMD_MAX:VCMD_MAX + 2] = command_velocity_limits(model, config)
-    s[MAX_STEPS] = max(1, int(round(sim["episode_timeout_s"] / dt)))
-    s[LOWER:LOWER + 3], s[UPPER:UPPER + 3], s[LIMIT_TOL] = position_limits(model, config)
+    dt = config.sim.control_dt_s
+    lower, upper, tolerance = position_limits(model, config)
     crouch, stand = model.posture("crouch"), model.posture("stand")
-    s[STAND_Q:STAND_Q + 3] = stand
-    s[CROUCH_Q:CROUCH_Q + 3] = crouch
-    s[PITCH_CROUCH] = model.torso_pitch(crouch)
-    s[PITCH_STAND] = model.torso_pitch(stand)
-    s[TORSO_BLEND] = 1.0 if sim["torso_pitch"] == "blend" else 0.0
-    s[STAND_TOL] = reward["stand_tolerance_rad"]
-    s[STILL_V] = reward["still_velocity_rad_s"]
-    s[FALL_BY_HIP] = 1.0 if sim["fall_criterion"] == "hip" else 0.0
-    s[ZMP_MARGIN] = sim["zmp_margin_m"]
-    s[HIP_OVERHANG] = sim["hip_overhang_m"]
-    s[R_FAIL] = reward["fail"]
-    s[R_STAND] = reward["stand"]
-    s[R_TIMEOUT] = reward["timeout"]
-    s[TORQUE_W] = reward["torque_weight"]
-    s[RAMP] = 1.0 if sim["command_hold"] == "ramp" else 0.0
     envelope = TorqueSpeedEnvelope.from_config(config)
-    s[ENV_STALL], s[ENV_NO_LOAD] = envelope.stall_torque_nm, envelope.no_load_speed_rad_s
-    s[ENV_ON] = 1.0 if sim["torque_speed_limit"] else 0.0
-    s[TORQUE_SCALE] = 1.0 if reward["torque_measure"] == "sum" else 1.0 / 3.0
-    s[ROUTINE_STEPS] = routine_steps(config)
-    return s
+    return SIM_FIELDS.pack(config, {
+        "VCMD_MAX": command_velocity_limits(model, config),
+        "MAX_STEPS": max(1, int(round(config.sim.episode_timeout_s / dt))),
+        "LOWER": lower, "UPPER": upper, "LIMIT_TOL": tolerance, "STAND_Q": stand, "CROUCH_Q": crouch,
+        "PITCH_CROUCH": model.torso_pitch(crouch), "PITCH_STAND": model.torso_pitch(stand),
+        "ENV_STALL": envelope.stall_torque_nm, "ENV_NO_LOAD": envelope.no_load_speed_rad_s,
+        "ROUTINE_STEPS": routine_steps(config)})
 
 
 #: Over what Eq. 5's average torque is taken: "routine" = the sent routine's duration ([resample]
@@ -159,7 +147,7 @@ def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def hip_command(s, ankle_cmd, knee_cmd):
     """Hip command (rad) that gives the torso its reference pitch (``SagittalModel.upright_hip``)."""
     pitch = 0.0
@@ -172,19 +160,14 @@ def hip_command(s, ankle_cmd, knee_cmd):
     return -(ankle_cmd + knee_cmd) - pitch
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _evaluate(p, x, work):
     """Torques, CoM, ZMP and hip x of the current state into ``x``."""
-    q = x[X_Q:X_Q + 3]
-    v = x[X_V:X_V + 3]
-    a = x[X_A:X_A + 3]
-    tau = x[X_TAU:X_TAU + 3]
-    com = x[X_COM:X_COM + 2]
-    x[X_ZMP] = kernel.dynamics(p, q, v, a, tau, com, work)
+    x[X_ZMP] = kernel.dynamics_at(p, x, X_Q, x, X_V, x, X_A, x, X_TAU, x, X_COM, work)
     x[X_HIP_X] = work[kernel.W_JOINT_X, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def sim_reset(p, s, mot, x, work):
     """Start an episode at rest at Crouch, commands at Crouch (the hip command's rule gives
     Crouch's hip at Crouch, so nothing moves until an action says so)."""
@@ -199,7 +182,7 @@ def sim_reset(p, s, mot, x, work):
     _evaluate(p, x, work)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def sim_step(p, s, mot, x, work, action):
     """Advance the state ``x`` one control step under ``action`` (0..8); returns the outcome code
     (RUNNING, STOOD, FELL, LIMIT or TIMEOUT).
@@ -270,7 +253,7 @@ def hold_torque(p, s, x, work):
     return s[TORQUE_SCALE] * (abs(tau[0]) + abs(tau[1]) + abs(tau[2]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def classify(p, s, x):
     """Outcome of the current state: LIMIT (position limit or torque-speed envelope), FELL, STOOD,
     TIMEOUT (in that order) or RUNNING."""
@@ -297,7 +280,7 @@ def classify(p, s, x):
     return RUNNING
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def envelope_usage(s, x):
     """Largest |tau| / stall + |qd| / no-load speed over the three joints (dimensionless; <= 1 inside
     the torque-speed envelope, ``TorqueSpeedEnvelope.usage``)."""
@@ -308,7 +291,7 @@ def envelope_usage(s, x):
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def average_torque(s, x):
     """Eq. 5's average torque (N m) of the step torque (the summed |tau| of the three joints, [reward]
     torque_measure = "sum", or their mean, "mean"). [reward] torque_average = "episode": the mean
@@ -326,7 +309,7 @@ def average_torque(s, x):
     return (x[X_TORQUE_SUM] + max(0.0, n - steps) * x[X_HOLD_TORQUE]) / n
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def eq5_reward(s, outcome, avg_torque):
     """The paper's Eq. 5: fail on a limit or a fall, stand - w * average torque on standing still at
     Stand, the time-out value at time-out, 0 while the episode runs."""
