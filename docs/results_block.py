@@ -221,21 +221,30 @@ BENCH = ROOT / "benchmarks" / "results" / "bench_protocol.json"
 
 
 def bench_table(_: dict) -> str:
-    """The protocol benchmark: wall and CPU time of the whole protocol and the 1 -> 2 worker speed-up."""
+    """The protocol benchmark (benchmarks/bench_protocol.py): compile, worker start, the learning subset on
+    1 and 2 local workers and 2 Ray nodes, the optimum, the evaluation and, with --full, reproduce's stages."""
     b = json.loads(BENCH.read_text())
-    p, sub, machine = b["protocol"], b["subset"], b["machine"]
+    machine, sub = b["machine"], b["learning_subset"]
     load = lambda la: f"{la[0]:.1f}"  # noqa: E731  (1-min load average)
-    return "\n".join([
-        "| quantity | value |", "| --- | --- |",
-        f"| whole protocol, {p['runs']} runs ({p['sets']} sets x {p['runs_per_set']} + {p['best_runs']}), "
-        f"{p['workers']} workers | {p['wall_s']:.0f} s wall (calibration {p['calibration_wall_s']:.0f} s, best of "
-        f"{p['best_runs']} {p['best_wall_s']:.0f} s), {p['runs_per_s']:.2f} runs/s |",
-        f"| worker CPU time | {p['worker_cpu_s']:.0f} s, {p['cpu_s_per_run']:.2f} s per run |",
-        f"| subset of {sub['runs']} runs, 1 worker / 2 workers | {sub['wall_s_1_worker']:.1f} s / "
-        f"{sub['wall_s_2_workers']:.1f} s: speed-up {sub['speedup']:.2f} (worker start-up included) |",
-        f"| machine | {machine['cores']} cores, 1-min load average {load(machine['load_average_start'])} at the start, "
-        f"{load(machine['load_average_end'])} at the end |",
-    ])
+    rows = ["| quantity | value |", "| --- | --- |",
+            f"| compiled code, cold / from numba's cache | {b['compile_s']['cold']:.1f} s / "
+            f"{b['compile_s']['from_cache']:.2f} s |"]
+    names = {"local_1": "1 local worker", "local_2": "2 local workers", "ray_2_nodes": "2 Ray nodes"}
+    for key, name in names.items():
+        if key in sub:
+            r = sub[key]
+            rows.append(f"| {r['runs']} learning runs ({b['episodes_per_run']} episodes), {name} | {r['wall_s']:.1f} s "
+                        f"wall (worker start {r['worker_start_s']:.1f} s), speed-up {r['speedup_over_1_worker']:.2f} |")
+    rows += [f"| the energy optimum | {b['optimum_s']:.1f} s |",
+             f"| evaluation of one routine | {1000 * b['evaluation_s_per_routine']:.0f} ms |"]
+    if b.get("reproduce"):
+        r = b["reproduce"]
+        stages = ", ".join(f"{k} {v:.1f} s" for k, v in r["stages_s"].items())
+        rows.append(f"| whole reproduce, {r['runs']} runs, {r['workers']} workers | {r['wall_s']:.0f} s wall, "
+                    f"{r['cpu_s']:.0f} s CPU ({stages}) |")
+    rows.append(f"| machine | {machine['cores']} cores, 1-min load average {load(machine['load_average_start'])} at the "
+                f"start, {load(machine['load_average_end'])} at the end |")
+    return "\n".join(rows)
 
 
 def _optimal_module():

@@ -149,7 +149,7 @@ def test_a_number_changed_in_a_result_file_makes_its_page_stale(generator, monke
     assert generator.render(page.read_text(), metrics, ("compare",), page) != page.read_text()
 
     bench = json.loads(generator.BENCH.read_text())
-    bench["protocol"]["wall_s"] += 10
+    bench["learning_subset"]["local_2"]["wall_s"] += 10
     (tmp_path / "bench_protocol.json").write_text(json.dumps(bench))
     monkeypatch.setattr(generator, "BENCH", tmp_path / "bench_protocol.json")
     page = DOCS / "developer.md"
