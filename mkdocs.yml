@@ -60,6 +60,7 @@ nav:
       - The model: model.md
       - Method and open choices: method.md
       - Learning: learning.md
+      - "Eq. 5's average and the grid": learner_choices.md
       - The paper's protocol: protocol.md
       - Energy evaluation: energy.md
       - The energy optimum: optimum.md
