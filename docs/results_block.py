@@ -53,8 +53,8 @@ def headline(m: dict) -> str:
     paper = m["paper"]["table1"]["electrical_power_w"]["saving_pct"]["total"]
     return (
         f"`standup reproduce` (the paper's whole protocol, {p['runs']} learning runs on {p['workers']} workers, "
-        f"{p['wall_s'] / 60:.1f} min wall time and {p['cpu_s']['total_s'] / 60:.1f} min CPU time on the shared "
-        f"machine): the learned 4 s routine draws **{s['electrical_power_w']:.1f} % less electrical power** than the "
+        f"{p['wall_s'] / 60:.1f} min wall time and {p['cpu_s']['total_s'] / 60:.1f} min CPU time on a "
+        f"2-core machine): the learned 4 s routine draws **{s['electrical_power_w']:.1f} % less electrical power** than the "
         f"minimum-jerk stock routine (paper: {paper:.1f} %) and loses **{s['lost_energy']:.1f} % less energy to "
         f"torque** (Eq. 8); its CoM x mean is {1000 * m['routine']['com']['x_mean_m']:.1f} mm and its ZMP stays "
         f"{1000 * m['routine']['zmp']['min_margin_m']:.1f} mm inside the sole. The feasible energy optimum "
