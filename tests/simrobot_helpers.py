@@ -12,6 +12,7 @@ import sys
 import time
 
 import pytest
+from processes import stop
 
 
 def _die_with_parent():
@@ -55,12 +56,7 @@ def sim_robot_with_process(workdir, config_text=None):
         assert url, out_path.read_text()
         yield url, proc
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop(proc)
 
 
 @contextlib.contextmanager

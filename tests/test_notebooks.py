@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 from conftest import REPO
+from processes import stop
 
 NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
 
@@ -81,10 +82,5 @@ def test_jupyter_lab_from_the_notebooks_extra_serves_the_notebooks(tmp_path):
         page = urllib.request.urlopen(f"{base}/lab/tree/{NOTEBOOKS[0].name}?token={token}", timeout=30).read().decode()
         assert "JupyterLab" in page
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop(proc)
         proc.stderr.close()
