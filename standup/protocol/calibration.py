@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -109,6 +110,20 @@ def open_backend(backend: str = "local", workers: int | None = None, address: st
     """A backend for learning runs, its local workers prepared by ``prepare_learning_worker``; pass it as
     ``engine`` to several stages to share one worker pool (the caller closes it)."""
     return make_backend(backend, workers, address, prepare=prepare_learning_worker)
+
+
+@contextlib.contextmanager
+def borrowed_or_opened(engine, backend: str, workers: int | None, address: str | None):
+    """``engine`` when the caller passed one (the caller closes it), else a backend opened here (before
+    anything is written: a bad address writes nothing) and closed on leaving."""
+    if engine is not None:
+        yield engine
+        return
+    own = open_backend(backend, workers, address)
+    try:
+        yield own
+    finally:
+        own.close()
 
 
 # The Q table of this worker's last run (each run's summary is made before the next run starts).
@@ -246,19 +261,13 @@ def run_calibration(model, config: Config, grid: Grid, runs: int | None = None, 
                    "config": config_fingerprint(config), "model": _model_id(model, payload)}
     out_dir = Path(out_dir)
     store = RunStore(out_dir, description)
-    own = engine is None
-    if own:  # before anything is written: a bad address writes nothing
-        engine = open_backend(backend, workers, address)
-    try:
+    with borrowed_or_opened(engine, backend, workers, address) as engine:
         store.open()
         atomic_write_text(out_dir / "config.toml", config_to_toml(config))
         atomic_write_text(out_dir / "grid.toml", grid.to_toml())
         jobs = calibration_jobs(grid, runs, base_seed)
         outcome = run_sweep(store, jobs, engine, task, payload, on_result=run_record,
                             progress="calibrate" if progress else False)
-    finally:
-        if own:
-            engine.close()
     records = list(outcome.records.values())
     ranking = rank_sets(grid, records, runs)
     best = ranking[0]
@@ -371,17 +380,11 @@ def run_best(model, config: Config, params: dict[str, float], runs: int | None =
             _replace_dir(run_dir, lambda tmp: [(tmp / name).write_bytes(data) for name, data in summary["files"].items()])
         return run_record(job, summary)
 
-    own = engine is None
-    if own:  # before anything is written: a bad address writes nothing
-        engine = open_backend(backend, workers, address)
-    try:
+    with borrowed_or_opened(engine, backend, workers, address) as engine:
         store.open()
         atomic_write_text(out_dir / "config.toml", config_to_toml(run_config))
         outcome = run_sweep(store, best_jobs(params, runs, base_seed), engine, task, payload, on_result,
                             progress="best" if progress else False)
-    finally:
-        if own:
-            engine.close()
     records = list(outcome.records.values())
     winner = pick_winner(records)
     winner_dir = out_dir / WINNER_DIR
