@@ -136,6 +136,8 @@ class Checks(Section):
         doc='...within this distance per joint (rad), as tight as the start: a routine that stops half-way leaves the...')
     min_duration_s: float = setting('s', range='[0, 60]', doc='Allowed duration (s)')
     max_duration_s: float = setting('s', range='(0, 600]', doc='Longest allowed route duration')
+    servo_step_s: float = setting('s', range='[0.001, 0.01]',
+        doc="Step (s) of the servo check's Eq. 2 response to the route (the command ramps between steps)")
 
 
 @section

@@ -9,10 +9,14 @@ import numpy as np
 from standup.config.sections import Config
 from standup.evaluate.differentiate import spline_derivatives
 from standup.model.bounds import position_bounds
+from standup.model.motor import JointMotor
+from standup.model.joints import JOINTS
 from standup.model.route import Route
+from standup.model.servo_response import fine_step, ramped_response
 
 #: The checks in the order they are reported.
-CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration", "torque_speed")
+CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration", "torque_speed",
+               "servo")
 #: One line per check (docs/files.md's list is generated from these; a new check needs one).
 CHECK_DESCRIPTIONS = {
     "finite": "every time and angle is a finite number",
@@ -27,6 +31,9 @@ CHECK_DESCRIPTIONS = {
     "duration": "the route lasts between `min_duration_s` and `max_duration_s`",
     "torque_speed": "the exact motion's torque and speed inside the motors' torque-speed line "
                     "(`[electrical]`: |tau| / stall + |qd| / no-load <= 1 at every judged time)",
+    "servo": "the motion NAO's joints execute when the route is their command (the Eq. 2 motor model of "
+             "`[motor]` driven by that exact motion, `servo_step_s`), judged every `cycle_s` by the effort, "
+             "zmp and torque_speed checks: a route faster than the servos follow cannot pass on its own samples",
 }
 
 
@@ -149,6 +156,44 @@ def exact_motion(route: Route, model, config: Config, between_samples: bool = Tr
     tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
     wrench = np.array([model.ground_wrench(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
     return ExactMotion(t, row, q, v, a, tau, wrench)
+
+
+def servo_motion(route: Route, model, config: Config) -> ExactMotion:
+    """The motion the joints execute with the route as their command: the exact motion through the samples
+    (``spline_derivatives``) on a grid of ``[checks] servo_step_s`` drives each joint's Eq. 2 motor model
+    (``[motor]``, ramping between grid times, from rest at the first sample); judged every ``cycle_s``."""
+    c = config.checks
+    step, per_cycle = fine_step(c.cycle_s, c.servo_step_s)
+    n_cycles = int(np.ceil(route.duration_s / c.cycle_s - 1e-9))
+    t = route.t[0] + np.minimum(np.arange(n_cycles * per_cycle + 1) * step, route.duration_s)
+    command, _, _ = spline_derivatives(route.t, route.q, t)
+    q, v, a = np.empty_like(command), np.empty_like(command), np.empty_like(command)
+    for j, name in enumerate(JOINTS):
+        m = getattr(config.motor, name)
+        q[:, j], v[:, j], a[:, j] = ramped_response(JointMotor(m.omega_s, m.zeta), step, command[:, j])
+    keep = slice(0, None, per_cycle)
+    t, q, v, a = t[keep], q[keep], v[keep], a[keep]
+    row = np.searchsorted(route.t, t + 1e-12, side="right") - 1
+    tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    wrench = np.array([model.ground_wrench(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    return ExactMotion(t, row, q, v, a, tau, wrench)
+
+
+def servo_check(route: Route, model, config: Config) -> CheckResult:
+    """The effort, zmp and torque_speed checks on ``servo_motion``: passes when all three pass, reports the
+    worst failing (or, when all pass, the one with the least slack relative to its limit)."""
+    motion = servo_motion(route, model, config)
+    results = [check(motion, model, config) for check in MOTION_CHECKS.values()]
+    failed = [r for r in results if not r.passed]
+
+    def share(r):
+        return r.slack / abs(r.limit) if r.slack is not None and r.limit else 0.0
+
+    worst = min(failed or results, key=share)
+    verdicts = ", ".join(f"{r.name} {'pass' if r.passed else 'FAIL'}" for r in results)
+    return CheckResult("servo", not failed, f"executed through the Eq. 2 servos ({verdicts}); {worst.name}: "
+                       f"{worst.detail}", worst.worst, worst.limit, worst.slack, worst.unit, worst.sample,
+                       worst.time_s, worst.joint)
 
 
 def effort_check(motion: ExactMotion, model, config: Config) -> CheckResult:
@@ -293,7 +338,7 @@ def check_route(route: Route, model, config: Config) -> CheckReport:
 
     clean = bool(not bad_rows.size and time_ok)
     if not clean:
-        for name in ("velocity", *MOTION_CHECKS):
+        for name in ("velocity", *MOTION_CHECKS, "servo"):
             results[name] = CheckResult(name, False, "not evaluated: the data is not finite and increasing in time")
     else:
         step_v = step_velocities(t, q)
@@ -309,6 +354,10 @@ def check_route(route: Route, model, config: Config) -> CheckReport:
             results[name] = check(motion, model, config)
             if not between:
                 results[name].detail += " (judged at the samples only: the duration is out of range)"
+        if between:
+            results["servo"] = servo_check(route, model, config)
+        else:
+            results["servo"] = CheckResult("servo", False, "not evaluated: the duration is out of range")
     return CheckReport([results[name] for name in CHECK_NAMES if name in results])
 
 

@@ -14,6 +14,7 @@ from standup.model.route import Route
 from standup.optimal.constraints import Bounds, constraint_violation, problem_bounds
 from standup.optimal.objectives import ElectricalObjective, electrical_power_of
 from standup.optimal.problem import StandUpProblem, Trajectory
+from standup.optimal.servo import executed_problem
 
 
 @dataclass
@@ -37,29 +38,38 @@ class OptimalResult:
     electrical_power_w: float | None = None  # mean electrical input power (W), DC motor model, on the grid
 
 
-def constraint_rows(problem: StandUpProblem, bounds: Bounds, x, q, qd, tau, fz, ty) -> tuple[list, list, list]:
-    """(g, lower, upper) of the NLP: positions, velocities (at the samples and sample to sample on the route
-    grid), torques, the ZMP inside the sole and the torque-speed diamond, as casadi expressions of x."""
-    from standup.optimal.casadi_bridge import to_casadi
-
-    n, inf = problem.n, np.inf
-    chord = [to_casadi(sparse.csc_matrix(problem.chord_lin[:, j])) @ x + problem.chord_off[:, j] for j in range(3)]
-    m = len(problem.chord_off)
+def dynamic_rows(bounds: Bounds, qd, tau, fz, ty) -> tuple[list, list, list]:
+    """(g, lower, upper) of the limits on a motion's dynamics: torques, the ZMP inside the sole and the
+    torque-speed diamond, as casadi expressions (qd: three (N,) columns, tau (N, 3), fz and ty (N,))."""
+    n, inf = tau.shape[0], np.inf
     # the torque-speed diamond |tau| / S + |qd| / W <= u as its four faces: |tau / S + qd / W| <= u and
     # |tau / S - qd / W| <= u (exact, and linear in (tau, qd), so smooth for IPOPT)
     diamond = [tau[:, j] / bounds.stall_torque_nm + sign * qd[j] / bounds.no_load_speed_rad_s
                for j in range(3) for sign in (1.0, -1.0)]
-    g = [*q, *qd, *chord, tau[:, 0], tau[:, 1], tau[:, 2],
+    g = [tau[:, 0], tau[:, 1], tau[:, 2],
          -ty - bounds.zmp_lo * fz,  # ZMP = -ty / fz >= heel edge + margin (fz > 0)
          ty + bounds.zmp_hi * fz, *diamond]  # ZMP <= toe edge - margin
-    lbg = [np.full(n, bounds.lower[j]) for j in range(3)] + [np.full(n, -bounds.velocity[j]) for j in range(3)] \
-        + [np.full(m, -bounds.velocity[j]) for j in range(3)] \
-        + [np.full(n, -bounds.effort[j]) for j in range(3)] + [np.zeros(n), np.zeros(n)] \
+    lbg = [np.full(n, -bounds.effort[j]) for j in range(3)] + [np.zeros(n), np.zeros(n)] \
         + [np.full(n, -bounds.usage_max) for _ in diamond]
-    ubg = [np.full(n, bounds.upper[j]) for j in range(3)] + [np.full(n, bounds.velocity[j]) for j in range(3)] \
-        + [np.full(m, bounds.velocity[j]) for j in range(3)] \
-        + [np.full(n, bounds.effort[j]) for j in range(3)] + [np.full(n, inf), np.full(n, inf)] \
+    ubg = [np.full(n, bounds.effort[j]) for j in range(3)] + [np.full(n, inf), np.full(n, inf)] \
         + [np.full(n, bounds.usage_max) for _ in diamond]
+    return g, lbg, ubg
+
+
+def constraint_rows(problem: StandUpProblem, bounds: Bounds, x, q, qd, tau, fz, ty) -> tuple[list, list, list]:
+    """(g, lower, upper) of the NLP: positions, velocities (at the samples and sample to sample on the route
+    grid), and ``dynamic_rows`` of the route's motion, as casadi expressions of x."""
+    from standup.optimal.casadi_bridge import to_casadi
+
+    n = problem.n
+    chord = [to_casadi(sparse.csc_matrix(problem.chord_lin[:, j])) @ x + problem.chord_off[:, j] for j in range(3)]
+    m = len(problem.chord_off)
+    g_dyn, lbg_dyn, ubg_dyn = dynamic_rows(bounds, qd, tau, fz, ty)
+    g = [*q, *qd, *chord, *g_dyn]
+    lbg = [np.full(n, bounds.lower[j]) for j in range(3)] + [np.full(n, -bounds.velocity[j]) for j in range(3)] \
+        + [np.full(m, -bounds.velocity[j]) for j in range(3)] + lbg_dyn
+    ubg = [np.full(n, bounds.upper[j]) for j in range(3)] + [np.full(n, bounds.velocity[j]) for j in range(3)] \
+        + [np.full(m, bounds.velocity[j]) for j in range(3)] + ubg_dyn
     return g, lbg, ubg
 
 
@@ -90,10 +100,13 @@ def ipopt_options(section: Optimal, objective: str, log_path: str | Path | None,
 
 
 def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: str = "lost-energy",
-          electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None) -> OptimalResult:
+          electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None,
+          executed: StandUpProblem | None = None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
-    ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``.
+    ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``. ``executed``: the
+    problem's servo view (``standup.optimal.servo.executed_problem``), whose torques, ZMP and torque-speed
+    use must stay inside the same limits (``standup check``'s servo check).
     """
     import casadi as ca
     from tqdm import tqdm
@@ -113,6 +126,13 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     qd = [mats[1][j] @ x + problem.off[1, :, j] for j in range(3)]
     cost = objective_cost(problem, objective, x, tau, qd, electrical)
     g, lbg, ubg = constraint_rows(problem, bounds, x, q, qd, tau, fz, ty)
+    if executed is not None:
+        dyn_executed = dynamics_function(executed, on_eval=lambda: bar.update(1))
+        y_e = dyn_executed(x)
+        qd_e = [to_casadi(executed.linear_map(1, j)) @ x + executed.off[1, :, j] for j in range(3)]
+        g_e, lbg_e, ubg_e = dynamic_rows(bounds, qd_e, ca.reshape(y_e[: 3 * n], 3, n).T, y_e[3 * n: 4 * n],
+                                         y_e[4 * n:])
+        g, lbg, ubg = g + g_e, lbg + lbg_e, ubg + ubg_e
     opts = ipopt_options(section, objective, log_path, warm_start=x0 is not None)
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", sum(len(b) for b in lbg))
     opts["hess_lag"] = ca.Function("nlp_hess_l", [x, ca.MX.sym("p", 0), lam_f, lam_g],
@@ -132,11 +152,16 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     traj = problem.trajectory(x_opt)
     tau_opt, wrench = problem.dynamics(x_opt)
     zmp_x = -wrench[:, 1] / wrench[:, 0]
+    violation = constraint_violation(traj, tau_opt, zmp_x, bounds)
+    if executed is not None:
+        tau_e, wrench_e = executed.dynamics(x_opt)
+        servo = constraint_violation(executed.trajectory(x_opt), tau_e, -wrench_e[:, 1] / wrench_e[:, 0], bounds)
+        violation.update({f"servo_{k}": v for k, v in servo.items() if k != "position_rad"})
     return OptimalResult(
         route=Route(traj.t, traj.q), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
         lost_energy=problem.lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
         status=str(stats.get("return_status")), success=bool(stats.get("success")), iterations=iterations,
-        violation=constraint_violation(traj, tau_opt, zmp_x, bounds), x=x_opt, problem=problem, bounds=bounds)
+        violation=violation, x=x_opt, problem=problem, bounds=bounds)
 
 
 def optimal_route(model, config: Config, duration_s: float | None = None, objective: str | None = None,
@@ -156,12 +181,14 @@ def optimal_route(model, config: Config, duration_s: float | None = None, object
     intervals = max(2, int(round(duration_s / section.knot_spacing_s)))
     problem = StandUpProblem(model, duration_s, intervals, section.sample_dt_s, section.route_dt_s)
     bounds = problem_bounds(model, config)
+    executed = executed_problem(problem, config)
     x0 = None
     if objective == "electrical":
-        first = solve(problem, bounds, section, "lost-energy", progress=progress)
+        first = solve(problem, bounds, section, "lost-energy", progress=progress, executed=executed)
         x0 = first.x
     electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
-    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress, x0=x0)
+    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress,
+                   x0=x0, executed=executed)
     result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
     result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
                                       / problem.duration_s)
