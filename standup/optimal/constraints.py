@@ -78,5 +78,8 @@ CONSTRAINTS = (
                      "four faces |tau / S +- qd / W| <= 1 of the diamond",
      "the motors' line, standup/model/envelope.py from [electrical] (stall torque, no-load speed, gear ratio, gear "
      "efficiency, motors per joint)"),
+    ("servo", "the effort, zmp and torque_speed rows also on the motion the joints execute with the route as "
+              "their command (standup check's servo check)",
+     "the Eq. 2 motor model ([motor]) on a [checks] servo_step_s grid, standup/optimal/servo.py"),
 )
 
