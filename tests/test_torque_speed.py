@@ -39,8 +39,12 @@ def fast_stand_up(model, duration_s):
     return Route(t, start + minimum_jerk(t / duration_s)[:, None] * (goal - start))
 
 
-def test_torque_speed_is_the_last_check():
-    assert CHECK_NAMES[-1] == "torque_speed"
+def test_torque_speed_comes_after_the_original_checks_whose_order_is_kept():
+    """The checks reported before the torque-speed check existed keep their order; torque_speed follows them,
+    and later checks (servo) come after it."""
+    original = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration")
+    assert CHECK_NAMES[:len(original)] == original
+    assert CHECK_NAMES[len(original)] == "torque_speed"
 
 
 def test_stock_routine_is_inside_the_envelope(model, config):
