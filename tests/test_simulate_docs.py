@@ -55,6 +55,8 @@ def test_simulate_page_findings_are_the_result_files():
     assert f"within {cop['rms_diff_route_m'] * 1000:.1f} mm rms" in page
     assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {cop['max_abs_diff_route_at_s']:.2f} s)" in page
     assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP" in page
+    assert (f"is up to {lag['zmp_max_abs_diff_m'] * 1000:.1f} mm from the route's, at t = "
+            f"{lag['zmp_max_abs_diff_at_s']:.2f} s") in page
     optimal = _summary("optimal")
     e, lag = optimal["agreement"]["energy"]["total"], optimal["agreement"]["motor_lag"]["total"]
     assert (f"`optimal` (the energy optimum within the motors' torque-speed envelope) {optimal['verdict']}, at Eq. 6 "

@@ -183,3 +183,63 @@ def test_the_floors_friction_on_a_pushed_block_is_the_push_or_coulombs_limit(sha
         forces.append(sole_tangential_force(cm, data))
     expected = min(push, mu * mass * G)  # static: it balances the push; sliding: mu m g (time mean)
     assert abs(np.mean(forces[len(forces) // 2:])) == pytest.approx(expected, rel=1e-2)
+
+
+def test_the_contact_has_the_configured_time_constant_not_the_mean_with_a_default_floor():
+    """MuJoCo gives a contact the (solmix-weighted) mean of its two geoms' solref: the floor must carry
+    ``[simulate] contact_timeconst_s`` too, or a configured 5 ms becomes 12.5 ms against a 20 ms floor."""
+    import dataclasses
+
+    config = load_config()
+    timeconst = 0.005
+    config = dataclasses.replace(config, simulate=dataclasses.replace(config.simulate, contact_timeconst_s=timeconst))
+    cm = build_contact_model(SagittalModel(), config)
+    data = mujoco.MjData(cm.model)
+    data.qpos[1] = -1e-4  # the sole 0.1 mm into the floor
+    mujoco.mj_forward(cm.model, data)
+    assert data.ncon > 0
+    for i in range(data.ncon):
+        assert tuple(data.contact[i].solref) == pytest.approx((timeconst, 1.0))
+
+
+def _block_floor_wrench_by_hand(mass, com, i_yy, base, vel, acc, push_x):
+    """(fz, ty) the floor applies to a rigid block, in the block's frame about its sole origin, by
+    Newton-Euler from the block's own motion (the planar base's pose, speed and acceleration; a_c =
+    a_O + alpha x r - omega^2 r) under gravity and a horizontal push ``push_x`` (N) at its CoM: the
+    floor's force m (a_c - g) - push, its moment about the origin r x m (a_c - g) + I alpha - r x push."""
+    c, s = np.cos(base[2]), np.sin(base[2])
+    rot = np.array([[c, s], [-s, c]])  # block-frame (x, z) in the world: rotation about +y
+    r = rot @ np.array([com[0], com[2]])
+    a_c = np.array([acc[0], acc[1]]) + acc[2] * np.array([r[1], -r[0]]) - vel[2] ** 2 * r
+    f = mass * (a_c + np.array([0.0, G])) - np.array([push_x, 0.0])
+    moment = r[1] * f[0] - r[0] * f[1] + i_yy * acc[2]  # (r x f)_y = r_z f_x - r_x f_z; the push acts at r
+    return (rot.T @ f)[1], moment
+
+
+def test_a_tall_block_pushed_from_rest_has_its_centre_of_pressure_where_newton_euler_puts_it():
+    """A tall block (CoM 0.25 m up, like a standing robot's) shoved at its CoM from rest, below the
+    tipping and sliding limits, rocks on the soft contact: at every step the centre of pressure of
+    MuJoCo's contact forces is where Newton-Euler of the block's own motion puts it, its rotation
+    included (without it, millimetres off at the start), and it settles at the statics' x_c + F h / (m g)."""
+    mass, com_x, mu, half, i_yy = 5.0, 0.004, 0.7, (0.05, 0.03, 0.25), 1e-3
+    cm, data = _block(mass, com_x, friction=mu, half=half)
+    _settle(cm, data, 0.5)
+    push = 0.5 * mass * G * (half[0] - com_x) / half[2]  # half the push that tips it; friction holds it
+    dt = cm.model.opt.timestep
+    gaps, still_gaps = [], []
+    for _ in range(int(round(0.5 / dt))):
+        base, vel = data.qpos[:3].copy(), data.qvel[:3].copy()
+        data.xfrc_applied[1, 0] = push  # world force at the block's CoM
+        mujoco.mj_step(cm.model, data)
+        acc = (data.qvel[:3] - vel) / dt  # the integrator's, over the step the contact forces acted in
+        fn, cop = sole_contact(cm, data, base)
+        com = [com_x, 0.0, half[2]]
+        fz, ty = _block_floor_wrench_by_hand(mass, com, i_yy, base, vel, acc, push)
+        fz_still, ty_still = _block_floor_wrench_by_hand(mass, com, i_yy, base, np.zeros(3), [*acc[:2], 0.0], push)
+        gaps.append(abs(cop - (-ty / fz)))
+        still_gaps.append(abs(cop - (-ty_still / fz_still)))
+    assert max(gaps) < 1e-5
+    assert max(still_gaps) > 1e-3  # the block's rotation on the soft contact: the foot-fixed formula's miss
+    assert fn == pytest.approx(mass * G, rel=1e-3)
+    # the statics of the upright block; it leans by the soft contact's ~1 mrad, 0.2 mm at its CoM's height
+    assert cop == pytest.approx(com_x + push * half[2] / (mass * G), abs=5e-4)

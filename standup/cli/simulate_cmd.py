@@ -73,6 +73,9 @@ def run(args) -> int:
     print(f"agreement with our model: CoP vs evaluate's ZMP max {_mm(a['cop_vs_zmp']['max_abs_diff_route_m'])}, "
           f"rms {_mm(a['cop_vs_zmp']['rms_diff_route_m'])}; Eq. 6 {_pct(e['mean_abs_power_w']['diff_pct'])}, "
           f"Eq. 8 {_pct(e['lost_energy']['diff_pct'])} against standup evaluate")
+    print(f"  CoP vs our ZMP of the motion MuJoCo made (the foot's own motion included) max "
+          f"{_mm(a['cop_vs_zmp']['max_abs_diff_simulated_motion_m'])}; the joints' lag alone (our ZMP of the "
+          f"route's motor response vs the route's) max {_mm(a['motor_lag']['zmp_max_abs_diff_m'])}")
     print(f"wrote {out}/simulation.csv, summary.json, {FIGURE}" + (f" and {args.html}" if args.html else ""))
     return 0 if result.verdict.stood else 1
 

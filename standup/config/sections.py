@@ -515,7 +515,7 @@ class Simulate(Section):
     friction: float = setting('1', range='(0, 2]',
         doc='sliding friction coefficient sole/floor (1); range (0, 2]: rubber soles on a hard floor are 0.5-1.0')
     contact_timeconst_s: float = setting('s', range='[0.0001, 0.1]',
-        doc='s, time constant of the soft sole-floor contact (MuJoCo solref, damping ratio 1); range [2 timestep_s,...')
+        doc='s, time constant of the soft sole-floor contact (MuJoCo solref, damping ratio 1), on the sole and the...')
     sole_box_height_m: float = setting('m', range='(0, 0.1]',
         doc='m, height of the contact box whose bottom face is the sole (heel to toe from the URDF); range (0, 0.1];...')
     sole_box_width_m: float = setting('m', range='(0, 1]',

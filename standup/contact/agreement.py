@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from standup.config.sections import Config
+from standup.contact.moving_foot import moving_foot_rnea
 from standup.contact.run import motor_response
 from standup.evaluate.energy import (
     JOINTS,
@@ -36,18 +37,41 @@ def _energy_block(mj: dict, ours: dict) -> tuple[dict, dict]:
     return total, joints
 
 
+def _foot_motion(record) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The foot's recorded pose, speed and acceleration (N, 3 each); a record without them
+    (``base_vel``/``base_acc`` None) is taken as a foot at rest at its recorded pose."""
+    still = np.zeros_like(record.base)
+    vel = still if record.base_vel is None else record.base_vel
+    acc = still if record.base_acc is None else record.base_acc
+    return record.base, vel, acc
+
+
+def simulated_motion_dynamics(model, record) -> tuple[np.ndarray, np.ndarray]:
+    """Our model's ZMP (N,) m and joint torques (N, 3) N m of the motion MuJoCo made, like for
+    like: the joints' angles, speeds and integrator accelerations AND the foot's own motion on the
+    soft contact (``contact.moving_foot``; the foot pitches by up to a few mrad and its pitch
+    acceleration at a routine's start moves the centre of pressure by millimetres, which a
+    foot-fixed formula misses)."""
+    base, vel, acc = _foot_motion(record)
+    full = np.array([moving_foot_rnea(model, *x) for x in zip(base, vel, acc, record.q, record.qd, record.qdd)])
+    return -full[:, 4] / full[:, 2], full[:, 6:]
+
+
 def agreement(model, record, route: Route, config: Config, evaluation=None) -> dict:
     """The agreement block of summary.json (SI units; ``*_pct`` = 100 (MuJoCo - ours) / |ours|).
 
     * tracking: simulated joint angle against the commanded route and against the motor model's
       reference (what the servo tracks), over the whole run;
-    * torque_vs_rnea: MuJoCo's actuator torques (those its steps applied) against
-      ``SagittalModel.rnea`` (foot fixed) of the simulated motion (its angles, speeds and
-      integrator accelerations) plus the rotor inertia's J qdd (MuJoCo's armature,
-      ``rotor_inertia_rms_nm`` says how much it is), over the whole run;
-    * cop_vs_zmp: MuJoCo's centre of pressure against ``SagittalModel.zmp`` of the simulated
-      motion (whole run), against the ZMP ``standup evaluate`` computes for the route and for the
-      route's motor-model response (over the route, their grids interpolated to the servo samples);
+    * torque_vs_rnea: MuJoCo's actuator torques (those its steps applied) against our RNEA of the
+      simulated motion (``simulated_motion_dynamics``: its angles, speeds and integrator
+      accelerations, with the foot's own motion) plus the rotor inertia's J qdd (MuJoCo's armature,
+      ``rotor_inertia_rms_nm`` says how much it is), over the whole run; ``max_abs_diff_foot_fixed_nm``
+      the same against ``SagittalModel.rnea`` with the foot held still;
+    * cop_vs_zmp: MuJoCo's centre of pressure against our ZMP of the simulated motion
+      (``simulated_motion_dynamics``, whole run; ``..._foot_fixed_m`` with ``SagittalModel.zmp``, the
+      foot held still, and the largest pitch acceleration of the foot that it leaves out),
+      against the ZMP ``standup evaluate`` computes for the route and for the route's
+      motor-model response (over the route, their grids interpolated to the servo samples);
     * energy: Eqs. 6-8 (``power_metrics``) over the route's duration of MuJoCo's joint torques
       like for like with ``standup evaluate``'s metrics of the route (``evaluation``: an
       ``energy.Evaluation`` of it, computed here when None): the torque the drives pass to the
@@ -56,22 +80,28 @@ def agreement(model, record, route: Route, config: Config, evaluation=None) -> d
     * motor_lag: ``standup evaluate`` of the motion the Eq. 2 motor model makes of the route
       (``contact.run.motor_response``, our model alone, no MuJoCo) against ``evaluate`` of the
       route: how much of the energy difference NAO's joint lag alone explains, the route being a
-      command that the joints follow late.
+      command that the joints follow late; and the same for the ZMP (``zmp_*``: the ZMP of the
+      motor-model response against the route's, at the servo samples of the route): how far the
+      centre of pressure of any execution through NAO's lagging joints, on a rigid floor too, is
+      from the route's ZMP.
     """
     ev = evaluation or evaluate_motion(model, motion_from_route(route, config, "route"), config)
     t, q, qd, qdd, tau = record.t, record.q, record.qd, record.qdd, record.tau
     cmd_err = q - record.command
     ref_err = q - record.q_ref
-    rnea = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    zmp_sim, rnea = simulated_motion_dynamics(model, record)
     rotor = record.rotor_inertia * qdd
     d_tau = tau - (rnea + rotor)
-    zmp_sim = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    d_tau_fixed = tau - (np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)]) + rotor)
+    zmp_fixed = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     contact = record.normal_force > 0
     in_route = t <= route.duration_s + 1e-9
     zmp_eval = np.interp(t[in_route], ev.motion.t, ev.zmp)
     cop_route = record.cop_x[in_route]
     both = np.isfinite(cop_route)
     d_cop_sim = np.abs(record.cop_x[contact] - zmp_sim[contact])
+    d_cop_fixed = np.abs(record.cop_x[contact] - zmp_fixed[contact])
+    foot_pitch_acc = np.abs(_foot_motion(record)[2][:, 2])
     d_cop_eval = np.abs(cop_route[both] - zmp_eval[both])
     complete = bool(t[-1] >= route.duration_s - 1e-9)
     std_of = config.evaluation.power_std_of
@@ -89,13 +119,18 @@ def agreement(model, record, route: Route, config: Config, evaluation=None) -> d
     lagged_ev = evaluate_motion(model, motion_from_route(motor_response(route, config), config, "motor response"),
                                 config)
     lagged = lagged_ev.metrics
-    d_cop_lag = np.abs(cop_route[both] - np.interp(t[in_route], lagged_ev.motion.t, lagged_ev.zmp)[both])
+    zmp_lag = np.interp(t[in_route], lagged_ev.motion.t, lagged_ev.zmp)
+    d_cop_lag = np.abs(cop_route[both] - zmp_lag[both])
+    d_zmp_lag = np.abs(zmp_lag - zmp_eval)
     motor_lag = {"what": "standup evaluate of the route's Eq. 2 motor-model response against evaluate of the "
                          "route (no MuJoCo): the joints' lag alone",
                  "total": {k: {"motor_response": lagged["total"][k], "evaluate": ours["total"][k],
                                "diff_pct": _rel_pct(lagged["total"][k], ours["total"][k])} for k in ENERGY_KEYS},
                  "mujoco_vs_motor_response_pct": {k: _rel_pct(link["total"][k], lagged["total"][k])
-                                                  for k in ENERGY_KEYS}}
+                                                  for k in ENERGY_KEYS},
+                 "zmp_max_abs_diff_m": float(d_zmp_lag.max()),
+                 "zmp_max_abs_diff_at_s": float(t[in_route][np.argmax(d_zmp_lag)]),
+                 "zmp_rms_diff_m": float(np.sqrt((d_zmp_lag**2).mean()))}
     return {
         "tracking": {
             "max_abs_command_error_rad": _per_joint(np.abs(cmd_err).max(axis=0)),
@@ -105,11 +140,16 @@ def agreement(model, record, route: Route, config: Config, evaluation=None) -> d
         "torque_vs_rnea": {
             "rms_diff_nm": _per_joint(np.sqrt((d_tau**2).mean(axis=0))),
             "max_abs_diff_nm": _per_joint(np.abs(d_tau).max(axis=0)),
+            "max_abs_diff_foot_fixed_nm": _per_joint(np.abs(d_tau_fixed).max(axis=0)),
             "rms_torque_nm": _per_joint(np.sqrt((tau**2).mean(axis=0))),
             "rotor_inertia_rms_nm": _per_joint(np.sqrt((rotor**2).mean(axis=0))),
         },
         "cop_vs_zmp": {
             "max_abs_diff_simulated_motion_m": float(d_cop_sim.max()) if d_cop_sim.size else None,
+            "max_abs_diff_simulated_motion_foot_fixed_m": float(d_cop_fixed.max()) if d_cop_fixed.size else None,
+            "max_abs_diff_simulated_motion_foot_fixed_at_s":
+                float(t[contact][np.argmax(d_cop_fixed)]) if d_cop_fixed.size else None,
+            "max_abs_foot_pitch_acceleration_rad_s2": float(foot_pitch_acc.max()),
             "max_abs_diff_route_m": float(d_cop_eval.max()) if d_cop_eval.size else None,
             "max_abs_diff_route_at_s": float(t[in_route][both][np.argmax(d_cop_eval)]) if d_cop_eval.size else None,
             "rms_diff_route_m": float(np.sqrt((d_cop_eval**2).mean())) if d_cop_eval.size else None,

@@ -57,11 +57,14 @@ def new_spec(timestep_s: float, gravity_m_s2: float):
     return spec
 
 
-def add_floor(spec, friction: float):
-    """A floor plane at z = 0 with sliding friction coefficient ``friction``; returns the geom."""
+def add_floor(spec, friction: float, timeconst_s: float = 0.02):
+    """A floor plane at z = 0 with sliding friction coefficient ``friction`` and the contact time
+    constant ``timeconst_s`` (s, MuJoCo solref, damping ratio 1); returns the geom. MuJoCo gives a
+    contact the solmix-weighted mean of its two geoms' solref, so the floor must carry the same
+    time constant as the sole (``add_sole_box``) for the contact to have it."""
     mujoco = require_mujoco()
     return spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 1.0],
-                                   friction=[float(friction), 0.0, 0.0], condim=3)
+                                   friction=[float(friction), 0.0, 0.0], condim=3, solref=[float(timeconst_s), 1.0])
 
 
 def add_planar_base(body) -> None:
@@ -136,7 +139,7 @@ def build_contact_model(model, config: Config) -> ContactModel:
     mujoco = require_mujoco()
     sim = config.simulate
     spec = new_spec(sim.timestep_s, model.gravity_m_s2)
-    add_floor(spec, sim.friction)
+    add_floor(spec, sim.friction, sim.contact_timeconst_s)
     foot = spec.worldbody.add_body(name=LINKS[0])
     add_planar_base(foot)
     set_inertia(foot, *model.link_inertia(0))

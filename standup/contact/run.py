@@ -26,7 +26,10 @@ class SimulationRecord:
     m (nan without contact); heel_z, toe_z (N,) sole edge heights m; com (N, 2) world CoM x, z m;
     com_cmd_z (N,) the commanded posture's CoM height (foot frame) m; rotor_inertia (3,) the joints'
     armature kg m^2 (``contact.model.rotor_inertia``); tangential_force (N,) the floor's friction on the
-    sole along x, N (``contact.model.sole_tangential_force``)."""
+    sole along x, N (``contact.model.sole_tangential_force``); base_vel, base_acc (N, 3) the planar base's
+    speed (m/s, m/s, rad/s) and acceleration over the period's first physics step (m/s^2, m/s^2,
+    rad/s^2), the integrator's own like qdd: the foot moves on the soft contact, and our ZMP of the
+    simulated motion needs that motion (``contact.floating_zmp``)."""
 
     t: np.ndarray
     base: np.ndarray
@@ -49,6 +52,8 @@ class SimulationRecord:
     gains: dict
     rotor_inertia: np.ndarray
     tangential_force: np.ndarray | None = None
+    base_vel: np.ndarray | None = None
+    base_acc: np.ndarray | None = None
 
 
 def check_simulate_config(config: Config) -> None:
@@ -109,20 +114,22 @@ def simulate_route(model, route: Route, config: Config) -> SimulationRecord:
     t = np.arange(n) * period
     command = commands_at(route, t)
     com_cmd_z = np.array([model.com(c)[1] for c in command])
-    rec = {k: np.full((n, 3), np.nan) for k in ("base", "q", "qd", "tau", "q_ref", "limit")}
+    rec = {k: np.full((n, 3), np.nan) for k in ("base", "base_vel", "q", "qd", "tau", "q_ref", "limit")}
     rec.update({k: np.full(n, np.nan) for k in ("normal_force", "cop_x", "heel_z", "toe_z", "tangential_force")})
     rec["com"] = np.full((n, 2), np.nan)
     qd_next = np.full((n, 3), np.nan)
+    base_vel_next = np.full((n, 3), np.nan)
     stopped, last = False, n
     for k in range(n):
         base = data.qpos[:3].copy()
         rec["base"][k], rec["q"][k], rec["qd"][k] = base, data.qpos[jq], data.qvel[3:6]
+        rec["base_vel"][k] = data.qvel[:3]
         rec["q_ref"][k] = servo.q_ref
         rec["limit"][k] = servo.set_limit(mj, data.qvel[3:6])
         setpoints = servo.advance(command[k], substeps)
         data.ctrl[:3] = setpoints[0]
         mujoco.mj_step(mj, data)  # forward at t[k] (forces, contacts, sites), then integrate one physics step
-        qd_next[k] = data.qvel[3:6]
+        qd_next[k], base_vel_next[k] = data.qvel[3:6], data.qvel[:3]
         rec["tau"][k] = servo.applied_torque(data.actuator_force[:3], setpoints[0], rec["q"][k], rec["qd"][k],
                                              qd_next[k], rec["limit"][k])
         rec["normal_force"][k], rec["cop_x"][k] = sole_contact(cm, data, base)
@@ -137,6 +144,7 @@ def simulate_route(model, route: Route, config: Config) -> SimulationRecord:
             break
     keep = slice(0, last)
     qdd = (qd_next[keep] - rec["qd"][keep]) / mj.opt.timestep
+    base_acc = (base_vel_next[keep] - rec["base_vel"][keep]) / mj.opt.timestep
     return SimulationRecord(
         t=t[keep], base=rec["base"][keep], q=rec["q"][keep], qd=rec["qd"][keep], qdd=qdd, tau=rec["tau"][keep],
         command=command[keep], q_ref=rec["q_ref"][keep], limit=rec["limit"][keep],
@@ -144,4 +152,5 @@ def simulate_route(model, route: Route, config: Config) -> SimulationRecord:
         toe_z=rec["toe_z"][keep], com=rec["com"][keep], com_cmd_z=com_cmd_z[keep],
         route_duration_s=route.duration_s, stopped_early=stopped, envelope_note=servo.envelope_note,
         gains={"kp_nm_rad": servo.kp.tolist(), "kd_nms_rad": servo.kd.tolist()},
-        rotor_inertia=cm.rotor_inertia.copy(), tangential_force=rec["tangential_force"][keep])
+        rotor_inertia=cm.rotor_inertia.copy(), tangential_force=rec["tangential_force"][keep],
+        base_vel=rec["base_vel"][keep], base_acc=base_acc)
