@@ -180,7 +180,7 @@ def simulate_findings(_: dict) -> str:
         f"{abs(le_lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that (`agreement.motor_lag`). Its centre "
         f"of pressure stays within {le_c['rms_diff_route_m'] * 1000:.1f} mm rms of `evaluate`'s ZMP (at most "
         f"{le_c['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {le_c['max_abs_diff_route_at_s']:.2f} s), and within "
-        f"{le_c['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP of the motion MuJoCo made, the foot's own "
+        f"{le_c['max_abs_diff_simulated_motion_m'] * 1000:.3f} mm of our ZMP of the motion MuJoCo made, the foot's own "
         "motion on the soft contact included (`agreement.cop_vs_zmp`). The route's first samples already move, so the "
         "joints start from rest behind it: our ZMP of the route's Eq. 2 motor-model response (our model alone, no "
         f"MuJoCo) is up to {le_lag['zmp_max_abs_diff_m'] * 1000:.1f} mm from the route's, at t = "

@@ -54,7 +54,7 @@ def test_simulate_page_findings_are_the_result_files():
     assert f"within {abs(lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that" in page
     assert f"within {cop['rms_diff_route_m'] * 1000:.1f} mm rms" in page
     assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {cop['max_abs_diff_route_at_s']:.2f} s)" in page
-    assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.1f} mm of our ZMP" in page
+    assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.3f} mm of our ZMP" in page
     assert (f"is up to {lag['zmp_max_abs_diff_m'] * 1000:.1f} mm from the route's, at t = "
             f"{lag['zmp_max_abs_diff_at_s']:.2f} s") in page
     optimal = _summary("optimal")
