@@ -472,7 +472,7 @@ def test_the_optimum_of_the_route_alone_fails_the_servo_check_as_its_execution_e
     from standup.optimal.solve import solve
 
     o = config.optimal
-    problem = StandUpProblem(model, o.duration_s, int(round(o.duration_s / o.knot_spacing_s)), o.sample_dt_s,
+    problem = StandUpProblem(model, o.duration_s, round(o.duration_s / o.knot_spacing_s), o.sample_dt_s,
                              o.route_dt_s)
     res = solve(problem, problem_bounds(model, config), o)
     route = Route(problem.t_route, problem.trajectory(res.x, problem.t_route).q)

@@ -9,8 +9,8 @@ import numpy as np
 from standup.config.sections import Config
 from standup.evaluate.differentiate import spline_derivatives
 from standup.model.bounds import position_bounds
-from standup.model.motor import JointMotor
 from standup.model.joints import JOINTS
+from standup.model.motor import JointMotor
 from standup.model.route import Route
 from standup.model.servo_response import fine_step, ramped_response
 
@@ -165,8 +165,8 @@ def servo_motion(route: Route, model, config: Config) -> ExactMotion:
     c = config.checks
     step, per_cycle = fine_step(c.cycle_s, c.servo_step_s)
     n_cycles = int(np.ceil(route.duration_s / c.cycle_s - 1e-9))
-    t = route.t[0] + np.minimum(np.arange(n_cycles * per_cycle + 1) * step, route.duration_s)
-    command, _, _ = spline_derivatives(route.t, route.q, t)
+    t = route.t[0] + np.arange(n_cycles * per_cycle + 1) * step  # whole cycles; past the end the last sample is held
+    command, _, _ = spline_derivatives(route.t, route.q, np.minimum(t, route.t[-1]))
     q, v, a = np.empty_like(command), np.empty_like(command), np.empty_like(command)
     for j, name in enumerate(JOINTS):
         m = getattr(config.motor, name)
