@@ -26,9 +26,9 @@ def test_a_basis_of_columns_responds_as_each_column_alone():
     motor = JointMotor(*MOTORS[1])
     rng = np.random.default_rng(0)
     cols = np.cumsum(rng.normal(size=(300, 4)) * 1e-3, axis=0)
-    q, _, a = ramped_response(motor, 2e-3, cols, np.zeros(4))
+    q, _, a = ramped_response(motor, 2e-3, cols)
     for k in range(4):
-        qk, _, ak = ramped_response(motor, 2e-3, cols[:, k], 0.0)
+        qk, _, ak = ramped_response(motor, 2e-3, cols[:, k])
         assert np.allclose(q[:, k], qk, atol=1e-14) and np.allclose(a[:, k], ak, atol=1e-9)
 
 

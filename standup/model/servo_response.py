@@ -3,29 +3,39 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.signal import lfilter
 
 from standup.model.motor import JointMotor
 
 
-def ramped_response(motor: JointMotor, step_s: float, commands, angle0=None):
+def ramp_filter(motor: JointMotor, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(b_angle, b_velocity, a): the exact step x[k+1] = Phi x[k] + G0 u[k] + G1 (u[k+1] - u[k]) / step_s of
+    Eq. 2 for a command ramping between grid times (``JointMotor.hold_matrices`` of degree 1) as two
+    second-order IIR filters in z^-1 from the command to the angle and to the velocity, sharing a."""
+    phi, gamma = motor.hold_matrices(step_s, degree=1)
+    late = gamma[:, 1] / step_s            # input vector of u[k + 1]
+    early = gamma[:, 0] - late             # and of u[k]
+    # (zI - Phi)^-1 = (z I + M) / det(zI - Phi), M = adj(-Phi) part; numerator z^2 late + z (early + M late) + M early
+    m = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
+    coeffs = np.array([late, early + m @ late, m @ early])  # (3, 2): z^2, z, 1 for (angle, velocity)
+    a = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
+    return coeffs[:, 0], coeffs[:, 1], a
+
+
+def ramped_response(motor: JointMotor, step_s: float, commands):
     """The exact response of ``motor`` to ``commands`` (F,) or (F, m) rad on a uniform grid of ``step_s`` (s),
-    the command ramping linearly from each sample to the next (first-order hold: no jump for the joint to
-    ring on), from rest at ``angle0`` (default the first command). Returns (angle rad, velocity rad/s,
-    acceleration rad/s^2), each shaped like ``commands``: the state at every grid time, the acceleration
-    Eq. 2's at that time's command. Linear in the commands, so it maps a whole basis at once (m columns)."""
+    the command ramping linearly from each grid time to the next (first-order hold: no jump for the joint
+    to ring on), from rest at the first command. Returns (angle rad, velocity rad/s, acceleration rad/s^2),
+    each shaped like ``commands``: the state at every grid time and Eq. 2's acceleration at that time's
+    command. Linear in the commands, so it maps a whole basis at once (m columns)."""
     u = np.asarray(commands, float)
-    flat = u.reshape(len(u), -1)
-    phi, gamma = motor.hold_matrices(step_s, degree=1)  # x' = Phi x + Gamma (u, u')
-    a, b = motor.state_matrices()
-    x = np.zeros((2, flat.shape[1]))
-    x[0] = flat[0] if angle0 is None else np.broadcast_to(np.asarray(angle0, float), flat.shape[1])
-    q, v = np.empty_like(flat), np.empty_like(flat)
-    for k in range(len(flat)):
-        q[k], v[k] = x
-        if k + 1 < len(flat):
-            x = phi @ x + np.outer(gamma[:, 0], flat[k]) + np.outer(gamma[:, 1], (flat[k + 1] - flat[k]) / step_s)
-    acc = a[1, 0] * q + a[1, 1] * v + b[1] * flat
-    return q.reshape(u.shape), v.reshape(u.shape), acc.reshape(u.shape)
+    first = u[:1]
+    b_q, b_v, a = ramp_filter(motor, step_s)
+    q = first + lfilter(b_q, a, u - first, axis=0)
+    v = lfilter(b_v, a, u - first, axis=0)
+    a_cont, b_cont = motor.state_matrices()
+    acc = a_cont[1, 0] * q + a_cont[1, 1] * v + b_cont[1] * u
+    return q, v, acc
 
 
 def fine_step(cycle_s: float, servo_step_s: float) -> tuple[float, int]:

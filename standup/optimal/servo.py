@@ -30,9 +30,8 @@ def executed_problem(problem: StandUpProblem, config: Config) -> StandUpProblem:
     lin, off = np.zeros_like(problem.lin), np.zeros_like(problem.off)
     for j, name in enumerate(JOINTS):
         m = getattr(config.motor, name)
-        columns = np.column_stack([lin_cmd[0, :, j], off_cmd[0, :, j]])
-        start = np.append(np.zeros(problem.nx), off_cmd[0, 0, j])  # at rest at the (fixed) first command
-        for d, values in enumerate(ramped_response(JointMotor(m.omega_s, m.zeta), step, columns, start)):
+        columns = np.column_stack([lin_cmd[0, :, j], off_cmd[0, :, j]])  # from rest at the (fixed) first command
+        for d, values in enumerate(ramped_response(JointMotor(m.omega_s, m.zeta), step, columns)):
             values = values[::per_sample]
             lin[d, :, j] = np.where(np.abs(values[:, :-1]) < NEGLIGIBLE, 0.0, values[:, :-1])
             off[d, :, j] = values[:, -1]
