@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from standup.contact.moving_foot import moving_foot_rnea, moving_foot_zmp
+from standup.contact.moving_foot import moving_foot_rnea
 from standup.model.route import Route, read_route_csv
 from standup.model.sagittal import SagittalModel
 
@@ -54,7 +54,8 @@ def test_the_feet_own_acceleration_moves_the_zmp_as_newton_euler_by_hand(nao, ba
     fx, fz, ty, zmp = _hand_floor_wrench(nao, q, base, base_vel, np.array(base_acc))
     full = moving_foot_rnea(nao, base, base_vel, base_acc, q, np.zeros(3), np.zeros(3))
     assert full[[0, 2, 4]] == pytest.approx([fx, fz, ty], abs=1e-9)
-    assert moving_foot_zmp(nao, base, base_vel, base_acc, q, np.zeros(3), np.zeros(3)) == pytest.approx(zmp, abs=1e-12)
+    w = moving_foot_rnea(nao, base, base_vel, base_acc, q, np.zeros(3), np.zeros(3))
+    assert -w[4] / w[2] == pytest.approx(zmp, abs=1e-12)
     # and the foot-fixed formula misses it: a pitch acceleration of 1 rad/s^2 is millimetres of ZMP
     if base_acc[2]:
         assert abs(zmp - nao.zmp(q)) > 1e-3

@@ -263,7 +263,7 @@ def test_a_refined_time_grid_changes_the_cost_by_less_than_one_percent(model):
     """The default grid (25 ms knots, 10 ms samples) against one twice as fine. (The test's coarse
     50 ms knots are 1-2 % off: the optimum rises at the knee's velocity limit, see docs/optimum.md.)
     The servo check's constraints (judged at the grid's samples) put the two 1.0 % apart (measured
-    1.01 %), so the bound is 1.5 %."""
+    1.02 %), so the bound is 1.5 %."""
     default = load_config()
     refined = with_optimal(default, knot_spacing_s=default["optimal"]["knot_spacing_s"] / 2,
                            sample_dt_s=default["optimal"]["sample_dt_s"] / 2)
@@ -426,14 +426,14 @@ def test_bounds_carry_the_envelope_of_the_configured_motors(model):
     assert bounds.usage_max == pytest.approx(1 - o.headroom)
 
 
-def _executed_by_scipy(model, config, route, step=1e-3):
+def _executed_by_scipy(model, config, route, step=1e-3, after_s=0.0):
     """Independent servo motion: each joint's Eq. 2 transfer function and its s G(s) for the speed
-    (scipy.signal.lsim, linear input interpolation) driven by the route's not-a-knot cubic spline on a 1 ms grid; Pinocchio RNEA torques
-    and ZMP of it every 10 ms."""
+    (scipy.signal.lsim, linear input interpolation) driven by the route's not-a-knot cubic spline on a 1 ms
+    grid, its last sample held for ``after_s`` s after the end; Pinocchio RNEA torques and ZMP every 10 ms."""
     from scipy import signal
 
-    t = np.arange(int(round(route.duration_s / step)) + 1) * step
-    u = CubicSpline(route.t, route.q, bc_type="not-a-knot")(t)
+    t = np.arange(int(round((route.duration_s + after_s) / step)) + 1) * step
+    u = CubicSpline(route.t, route.q, bc_type="not-a-knot")(np.minimum(t, route.t[-1]))
     q, qd, qdd = (np.empty_like(u) for _ in range(3))
     for j, name in enumerate(("ankle", "knee", "hip")):
         m = getattr(config.motor, name)
@@ -450,17 +450,25 @@ def _executed_by_scipy(model, config, route, step=1e-3):
 
 @pytest.mark.slow
 def test_the_optimum_executed_through_the_servos_stays_inside_the_effort_limit_and_the_sole(model):
-    """What NAO's joints make of the default optimum (Eq. 2 by scipy, RNEA by Pinocchio) stays inside the
-    URDF effort and the check's ZMP margin, and ``standup check`` passes it, servo check included. (The
-    default grid: the servo constraints hold at the grid's samples, the check judges every 10 ms.)"""
+    """What NAO's joints make of the default optimum (Eq. 2 by scipy, RNEA by Pinocchio), over the route and
+    while the joints settle after it, stays inside the URDF effort and the check's ZMP margin; ``standup
+    check`` passes it, servo check included; the optimum's servo rows are the check's servo motion."""
+    from standup.evaluate.checks import servo_motion
+    from standup.optimal.servo import executed_problem
+
     config = load_config()
     solved = optimal_route(model, config)
-    tau, zmp = _executed_by_scipy(model, config, solved.route)
+    tau, zmp = _executed_by_scipy(model, config, solved.route, after_s=0.15)  # 6.5 ankle time constants
     assert np.all(np.abs(tau) <= model.limits.effort * (1 + 0.005))
     margin = config.checks.zmp_margin_m
     assert np.all(zmp >= model.heel_x + margin - 5e-4) and np.all(zmp <= model.toe_x - margin + 5e-4)
     report = check_route(solved.route, model, config)
     assert report.passed and report["servo"].passed
+    # the optimum constrained exactly the motion the check judges
+    executed = executed_problem(solved.problem, config)
+    judged = servo_motion(solved.route, model, config)
+    assert np.abs(executed.trajectory(solved.x).q - judged.q).max() < 1e-9
+    assert np.abs(executed.dynamics(solved.x)[0] - judged.tau).max() < 1e-6
 
 
 @pytest.mark.slow

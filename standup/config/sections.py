@@ -138,6 +138,8 @@ class Checks(Section):
     max_duration_s: float = setting('s', range='(0, 600]', doc='Longest allowed route duration')
     servo_step_s: float = setting('s', range='[0.001, 0.01]',
         doc="Step (s) of the servo check's Eq. 2 response to the route (the command ramps between steps)")
+    servo_settle_time_constants: float = setting('1', range='[0, 20]',
+        doc="The servo check also judges this many slowest Eq. 2 time constants after the route's end")
 
 
 @section

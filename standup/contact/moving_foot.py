@@ -41,14 +41,3 @@ def moving_foot_rnea(model, base, base_vel, base_acc, q, v, a) -> np.ndarray:
     vf = np.concatenate([vel, np.asarray(v, float)])
     af = np.concatenate([acc, np.asarray(a, float)])
     return np.array(pin.rnea(model.ff_model, model.ff_data, qf, vf, af))
-
-
-def moving_foot_zmp(model, base, base_vel, base_acc, q, v, a) -> float:
-    """Centre of pressure x (m, foot frame) on the sole plane of that motion: x = -ty / fz."""
-    w = moving_foot_rnea(model, base, base_vel, base_acc, q, v, a)
-    return float(-w[4] / w[2])
-
-
-def moving_foot_torques(model, base, base_vel, base_acc, q, v, a) -> np.ndarray:
-    """The joint torques (N m) of that motion (``moving_foot_rnea``)."""
-    return moving_foot_rnea(model, base, base_vel, base_acc, q, v, a)[6:]

@@ -29,7 +29,7 @@ class SimulationRecord:
     sole along x, N (``contact.model.sole_tangential_force``); base_vel, base_acc (N, 3) the planar base's
     speed (m/s, m/s, rad/s) and acceleration over the period's first physics step (m/s^2, m/s^2,
     rad/s^2), the integrator's own like qdd: the foot moves on the soft contact, and our ZMP of the
-    simulated motion needs that motion (``contact.floating_zmp``)."""
+    simulated motion needs that motion (``contact.moving_foot``)."""
 
     t: np.ndarray
     base: np.ndarray

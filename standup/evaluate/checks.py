@@ -12,7 +12,7 @@ from standup.model.bounds import position_bounds
 from standup.model.joints import JOINTS
 from standup.model.motor import JointMotor
 from standup.model.route import Route
-from standup.model.servo_response import fine_step, ramped_response
+from standup.model.servo_response import ramped_response, servo_grid, settle_s
 
 #: The checks in the order they are reported.
 CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration", "torque_speed",
@@ -32,8 +32,9 @@ CHECK_DESCRIPTIONS = {
     "torque_speed": "the exact motion's torque and speed inside the motors' torque-speed line "
                     "(`[electrical]`: |tau| / stall + |qd| / no-load <= 1 at every judged time)",
     "servo": "the motion NAO's joints execute when the route is their command (the Eq. 2 motor model of "
-             "`[motor]` driven by that exact motion, `servo_step_s`), judged every `cycle_s` by the effort, "
-             "zmp and torque_speed checks: a route faster than the servos follow cannot pass on its own samples",
+             "`[motor]` driven by that exact motion, `servo_step_s`), judged every `cycle_s`, over the route and "
+             "while the joints settle after it (`servo_settle_time_constants`), by the effort, zmp and "
+             "torque_speed checks: a route faster than the servos follow cannot pass on its own samples",
 }
 
 
@@ -158,19 +159,26 @@ def exact_motion(route: Route, model, config: Config, between_samples: bool = Tr
     return ExactMotion(t, row, q, v, a, tau, wrench)
 
 
+def joint_motors(config: Config) -> list[JointMotor]:
+    """The three joints' Eq. 2 motor models (``[motor]``), ankle, knee, hip."""
+    return [JointMotor(getattr(config.motor, j).omega_s, getattr(config.motor, j).zeta) for j in JOINTS]
+
+
 def servo_motion(route: Route, model, config: Config) -> ExactMotion:
     """The motion the joints execute with the route as their command: the exact motion through the samples
-    (``spline_derivatives``) on a grid of ``[checks] servo_step_s`` drives each joint's Eq. 2 motor model
-    (``[motor]``, ramping between grid times, from rest at the first sample); judged every ``cycle_s``."""
+    (``spline_derivatives``), its last sample held, on a grid of ``[checks] servo_step_s`` drives each
+    joint's Eq. 2 motor model (``[motor]``, ramping between grid times, from rest at the first sample);
+    judged every ``cycle_s`` over the route and ``servo_settle_time_constants`` slowest time constants
+    after it, while the joints settle."""
     c = config.checks
-    step, per_cycle = fine_step(c.cycle_s, c.servo_step_s)
-    n_cycles = int(np.ceil(route.duration_s / c.cycle_s - 1e-9))
-    t = route.t[0] + np.arange(n_cycles * per_cycle + 1) * step  # whole cycles; past the end the last sample is held
+    motors = joint_motors(config)
+    t, per_cycle = servo_grid(route.duration_s, c.cycle_s, c.servo_step_s,
+                              settle_s(motors, c.servo_settle_time_constants))
+    t = route.t[0] + t
     command, _, _ = spline_derivatives(route.t, route.q, np.minimum(t, route.t[-1]))
     q, v, a = np.empty_like(command), np.empty_like(command), np.empty_like(command)
-    for j, name in enumerate(JOINTS):
-        m = getattr(config.motor, name)
-        q[:, j], v[:, j], a[:, j] = ramped_response(JointMotor(m.omega_s, m.zeta), step, command[:, j])
+    for j, motor in enumerate(motors):
+        q[:, j], v[:, j], a[:, j] = ramped_response(motor, t[1] - t[0], command[:, j])
     keep = slice(0, None, per_cycle)
     t, q, v, a = t[keep], q[keep], v[keep], a[keep]
     row = np.searchsorted(route.t, t + 1e-12, side="right") - 1
@@ -186,8 +194,8 @@ def servo_check(route: Route, model, config: Config) -> CheckResult:
     results = [check(motion, model, config) for check in MOTION_CHECKS.values()]
     failed = [r for r in results if not r.passed]
 
-    def share(r):
-        return r.slack / abs(r.limit) if r.slack is not None and r.limit else 0.0
+    def share(r):  # slack relative to the limit (in its unit when the limit is 0, e.g. a zero ZMP margin)
+        return r.slack / (abs(r.limit) or 1.0) if r.slack is not None and r.limit is not None else 0.0
 
     worst = min(failed or results, key=share)
     verdicts = ", ".join(f"{r.name} {'pass' if r.passed else 'FAIL'}" for r in results)

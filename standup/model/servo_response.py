@@ -42,3 +42,18 @@ def fine_step(cycle_s: float, servo_step_s: float) -> tuple[float, int]:
     """(step s, steps per cycle): the servo step shortened so that a whole number of them make one cycle."""
     per_cycle = max(1, int(np.ceil(cycle_s / servo_step_s - 1e-9)))
     return cycle_s / per_cycle, per_cycle
+
+
+def settle_s(motors, time_constants: float) -> float:
+    """How long (s) the joints take to settle after their command stops: ``time_constants`` times the
+    slowest time constant 1 / min |Re(pole)| of ``motors`` (``JointMotor``s)."""
+    slowest = min(float(np.min(np.abs(np.real(m.poles())))) for m in motors)
+    return time_constants / slowest
+
+
+def servo_grid(duration_s: float, cycle_s: float, servo_step_s: float, settle: float) -> tuple[np.ndarray, int]:
+    """(t (F,) s, steps per cycle): the servo grid from 0 over a route of ``duration_s`` and the ``settle`` s
+    after it (its last sample held), in whole cycles of ``cycle_s``, ``fine_step`` apart."""
+    step, per_cycle = fine_step(cycle_s, servo_step_s)
+    cycles = int(np.ceil((duration_s + settle) / cycle_s - 1e-9))
+    return np.arange(cycles * per_cycle + 1) * step, per_cycle

@@ -7,35 +7,41 @@ import copy
 import numpy as np
 
 from standup.config.sections import Config
-from standup.model.joints import JOINTS
-from standup.model.motor import JointMotor
-from standup.model.servo_response import fine_step, ramped_response
+from standup.evaluate.checks import joint_motors
+from standup.evaluate.differentiate import spline_derivatives
+from standup.model.servo_response import ramped_response, servo_grid, settle_s
 from standup.optimal.problem import StandUpProblem
 
 #: Map entries below this (rad per rad of control point) are dropped from the executed motion's maps: the
-#: motor model's memory decays as exp(-45 t / s), so the Jacobian stays banded (0.5 s) instead of dense.
+#: motor model's memory fades with its slowest pole, so the Jacobian stays banded instead of dense.
 NEGLIGIBLE = 1e-13
 
 
 def executed_problem(problem: StandUpProblem, config: Config) -> StandUpProblem:
-    """A copy of ``problem`` whose affine maps x -> (q, qd, qdd) give, at the same sample times, the motion
-    of ``standup check``'s servo check: each joint's Eq. 2 motor model (``[motor]``) driven by the route's
-    angle on a grid of ``[checks] servo_step_s``, from rest at Crouch. Its ``dynamics`` are then the torques
-    and ground wrench of what the robot executes (the motor model is linear, so the maps stay affine)."""
+    """A copy of ``problem`` whose affine maps x -> (q, qd, qdd) give the motion ``standup check``'s servo
+    check judges (``standup.evaluate.checks.servo_motion``), at its times: the not-a-knot cubic through the
+    route's samples (``problem.t_route``), its last sample held, drives each joint's Eq. 2 motor model
+    (``[motor]``) on a ``[checks] servo_step_s`` grid from rest at Crouch, judged every ``cycle_s`` over
+    the route and the settling after it. Its ``dynamics`` are the torques and ground wrench of what the
+    robot executes (the spline and the motor model are linear, so the maps stay affine)."""
     c = config.checks
-    dt = float(problem.t[1] - problem.t[0])
-    step, per_sample = fine_step(dt, c.servo_step_s)
-    fine = np.arange((problem.n - 1) * per_sample + 1) * step
-    lin_cmd, off_cmd = problem._affine_maps(fine)
-    lin, off = np.zeros_like(problem.lin), np.zeros_like(problem.off)
-    for j, name in enumerate(JOINTS):
-        m = getattr(config.motor, name)
-        columns = np.column_stack([lin_cmd[0, :, j], off_cmd[0, :, j]])  # from rest at the (fixed) first command
-        for d, values in enumerate(ramped_response(JointMotor(m.omega_s, m.zeta), step, columns)):
-            values = values[::per_sample]
+    motors = joint_motors(config)
+    t_route = problem.t_route
+    t, per_cycle = servo_grid(problem.duration_s, c.cycle_s, c.servo_step_s,
+                              settle_s(motors, c.servo_settle_time_constants))
+    # the cubic through the route's samples is linear in them: (F, M) weights of each sample
+    spline, _, _ = spline_derivatives(t_route, np.eye(len(t_route)), np.minimum(t, t_route[-1]))
+    lin_route, off_route = problem._affine_maps(t_route)
+    n = len(t[::per_cycle])
+    lin, off = np.zeros((3, n, 3, problem.nx)), np.zeros((3, n, 3))
+    for j, motor in enumerate(motors):
+        command = spline @ np.column_stack([lin_route[0, :, j], off_route[0, :, j]])
+        for d, values in enumerate(ramped_response(motor, t[1] - t[0], command)):
+            values = values[::per_cycle]
             lin[d, :, j] = np.where(np.abs(values[:, :-1]) < NEGLIGIBLE, 0.0, values[:, :-1])
             off[d, :, j] = values[:, -1]
     executed = copy.copy(problem)
+    executed.t, executed.n = t[::per_cycle], n
     executed.lin, executed.off = lin, off
     executed.jac_pattern = executed._jacobian_pattern()
     executed.ff_data = executed.ff.createData()

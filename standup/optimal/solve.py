@@ -130,8 +130,9 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
         dyn_executed = dynamics_function(executed, on_eval=lambda: bar.update(1))
         y_e = dyn_executed(x)
         qd_e = [to_casadi(executed.linear_map(1, j)) @ x + executed.off[1, :, j] for j in range(3)]
-        g_e, lbg_e, ubg_e = dynamic_rows(bounds, qd_e, ca.reshape(y_e[: 3 * n], 3, n).T, y_e[3 * n: 4 * n],
-                                         y_e[4 * n:])
+        n_e = executed.n
+        g_e, lbg_e, ubg_e = dynamic_rows(bounds, qd_e, ca.reshape(y_e[: 3 * n_e], 3, n_e).T, y_e[3 * n_e: 4 * n_e],
+                                         y_e[4 * n_e:])
         g, lbg, ubg = g + g_e, lbg + lbg_e, ubg + ubg_e
     opts = ipopt_options(section, objective, log_path, warm_start=x0 is not None)
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", sum(len(b) for b in lbg))
@@ -156,7 +157,7 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     if executed is not None:
         tau_e, wrench_e = executed.dynamics(x_opt)
         servo = constraint_violation(executed.trajectory(x_opt), tau_e, -wrench_e[:, 1] / wrench_e[:, 0], bounds)
-        violation.update({f"servo_{k}": v for k, v in servo.items() if k != "position_rad"})
+        violation.update({f"servo_{k}": v for k, v in servo.items() if k not in ("position_rad", "velocity_rad_s")})
     return OptimalResult(
         route=Route(traj.t, traj.q), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
         lost_energy=problem.lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
