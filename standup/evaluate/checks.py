@@ -9,8 +9,7 @@ import numpy as np
 from standup.config.sections import Config
 from standup.evaluate.differentiate import spline_derivatives
 from standup.model.bounds import position_bounds
-from standup.model.joints import JOINTS
-from standup.model.motor import JointMotor
+from standup.model.motor import joint_motors
 from standup.model.route import Route
 from standup.model.servo_response import ramped_response, servo_grid, settle_s
 
@@ -159,11 +158,6 @@ def exact_motion(route: Route, model, config: Config, between_samples: bool = Tr
     return ExactMotion(t, row, q, v, a, tau, wrench)
 
 
-def joint_motors(config: Config) -> list[JointMotor]:
-    """The three joints' Eq. 2 motor models (``[motor]``), ankle, knee, hip."""
-    return [JointMotor(getattr(config.motor, j).omega_s, getattr(config.motor, j).zeta) for j in JOINTS]
-
-
 def servo_motion(route: Route, model, config: Config) -> ExactMotion:
     """The motion the joints execute with the route as their command: the exact motion through the samples
     (``spline_derivatives``), its last sample held, on a grid of ``[checks] servo_step_s`` drives each
@@ -171,7 +165,7 @@ def servo_motion(route: Route, model, config: Config) -> ExactMotion:
     judged every ``cycle_s`` over the route and ``servo_settle_time_constants`` slowest time constants
     after it, while the joints settle."""
     c = config.checks
-    motors = joint_motors(config)
+    motors = list(joint_motors(config).values())
     t, per_cycle = servo_grid(route.duration_s, c.cycle_s, c.servo_step_s,
                               settle_s(motors, c.servo_settle_time_constants))
     t = route.t[0] + t

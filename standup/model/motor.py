@@ -66,6 +66,11 @@ class JointMotor:
         return a[1, 0] * angle + a[1, 1] * velocity + b[1] * command
 
 
+def joint_motors(config: Config) -> dict[str, JointMotor]:
+    """Each joint's Eq. 2 motor model from the ``[motor.<joint>]`` sections, in joint order (ankle, knee, hip)."""
+    return {j: JointMotor(getattr(config.motor, j).omega_s, getattr(config.motor, j).zeta) for j in JOINTS}
+
+
 class MotorModel:
     """The three joint motors (ankle, knee, hip) at one control step ``dt_s`` (s): the one discrete step of
     Eq. 2 (``step``, the command held or ramping over the step) that the simulator's compiled kernel, the
@@ -85,8 +90,7 @@ class MotorModel:
     @classmethod
     def from_config(cls, config: Config, dt_s: float) -> "MotorModel":
         """Build from the ``[motor.<joint>]`` sections of a configuration."""
-        joints = {j: getattr(config.motor, j) for j in JOINTS}
-        return cls({j: JointMotor(m.omega_s, m.zeta) for j, m in joints.items()}, dt_s)
+        return cls(joint_motors(config), dt_s)
 
     def step(self, angle, velocity, command, start=None):
         """One step for all joints: returns (angle, velocity, acceleration) after ``dt_s`` with ``command``

@@ -7,8 +7,8 @@ import copy
 import numpy as np
 
 from standup.config.sections import Config
-from standup.evaluate.checks import joint_motors
 from standup.evaluate.differentiate import spline_derivatives
+from standup.model.motor import joint_motors
 from standup.model.servo_response import ramped_response, servo_grid, settle_s
 from standup.optimal.problem import StandUpProblem
 
@@ -25,7 +25,7 @@ def executed_problem(problem: StandUpProblem, config: Config) -> StandUpProblem:
     the route and the settling after it. Its ``dynamics`` are the torques and ground wrench of what the
     robot executes (the spline and the motor model are linear, so the maps stay affine)."""
     c = config.checks
-    motors = joint_motors(config)
+    motors = list(joint_motors(config).values())
     t_route = problem.t_route
     t, per_cycle = servo_grid(problem.duration_s, c.cycle_s, c.servo_step_s,
                               settle_s(motors, c.servo_settle_time_constants))
