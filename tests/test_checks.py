@@ -3,6 +3,7 @@
 import numpy as np
 import pinocchio as pin
 import pytest
+from eq2_reference import eq2_response
 
 from standup.cli import main
 from standup.evaluate.checks import CHECK_NAMES, check_route
@@ -268,31 +269,12 @@ def test_the_files_page_states_the_declared_limits_and_the_check_list_as_generat
         assert page[page.index(start) + len(start):page.index(end)] == text, f"run docs/results_block.py: the {block} block"
 
 
-def _servo_by_scipy(model, config, route, t):
-    """Independent executed motion at times ``t`` (s, a uniform grid from 0): scipy's not-a-knot CubicSpline
-    through the samples (its last sample held after the end) through each joint's Eq. 2 transfer function and
-    its s G(s) (scipy.signal.lsim, linear input interpolation); Pinocchio RNEA of it."""
-    from scipy import signal
-    from scipy.interpolate import CubicSpline
-
-    u = CubicSpline(route.t, route.q, bc_type="not-a-knot")(np.minimum(t, route.t[-1]))
-    q, qd, qdd = (np.empty_like(u) for _ in range(3))
-    for j, name in enumerate(("ankle", "knee", "hip")):
-        m = getattr(config.motor, name)
-        den = [m.omega_s**2, 2 * m.omega_s * m.zeta, 1.0]
-        _, y, _ = signal.lsim(signal.lti([1.0], den), u[:, j] - u[0, j], t)
-        _, qd[:, j], _ = signal.lsim(signal.lti([1.0, 0.0], den), u[:, j] - u[0, j], t)
-        q[:, j] = y + u[0, j]
-        qdd[:, j] = (u[:, j] - q[:, j] - 2 * m.omega_s * m.zeta * qd[:, j]) / m.omega_s**2
-    return q, np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
-
-
 def test_servo_motion_is_eq2_of_the_exact_motion_over_an_irregular_route_and_the_settling_after_it(model):
     """An irregular route (150 random sample times, 2.0037 s, not whole cycles): the servo check's motion
     equals scipy's Eq. 2 response and Pinocchio's torques, every 10 ms from 0 through whole cycles until
     5 slowest time constants (1 / min |Re pole| of the [motor] models) after the end."""
-    from standup.evaluate.checks import servo_motion
     from standup.config.load import load_config
+    from standup.evaluate.checks import servo_motion
 
     config = load_config()
     rng = np.random.default_rng(4)
@@ -307,7 +289,8 @@ def test_servo_motion_is_eq2_of_the_exact_motion_over_an_irregular_route_and_the
     cycles = int(np.ceil((duration + settle) / 0.01 - 1e-9))
     assert motion.t == pytest.approx(np.arange(cycles + 1) * 0.01, abs=1e-12)
     fine = np.arange(cycles * 10 + 1) * 0.001
-    q, tau = _servo_by_scipy(model, config, route, fine)
+    q, qd, qdd = eq2_response(config, route, fine)
+    tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
     assert np.abs(motion.q - q[::10]).max() < 1e-9
     assert np.abs(motion.tau - tau[::10]).max() < 1e-6
     assert np.all(motion.row[motion.t > duration] == len(route) - 1)

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from eq2_reference import eq2_response
 from scipy.interpolate import CubicSpline
 
 from standup.cli import main
@@ -426,25 +427,13 @@ def test_bounds_carry_the_envelope_of_the_configured_motors(model):
     assert bounds.usage_max == pytest.approx(1 - o.headroom)
 
 
-def _executed_by_scipy(model, config, route, step=1e-3, after_s=0.0):
-    """Independent servo motion: each joint's Eq. 2 transfer function and its s G(s) for the speed
-    (scipy.signal.lsim, linear input interpolation) driven by the route's not-a-knot cubic spline on a 1 ms
-    grid, its last sample held for ``after_s`` s after the end; Pinocchio RNEA torques and ZMP every 10 ms."""
-    from scipy import signal
-
-    t = np.arange(int(round((route.duration_s + after_s) / step)) + 1) * step
-    u = CubicSpline(route.t, route.q, bc_type="not-a-knot")(np.minimum(t, route.t[-1]))
-    q, qd, qdd = (np.empty_like(u) for _ in range(3))
-    for j, name in enumerate(("ankle", "knee", "hip")):
-        m = getattr(config.motor, name)
-        num, den = [1.0], [m.omega_s**2, 2 * m.omega_s * m.zeta, 1.0]
-        _, y, x = signal.lsim(signal.lti(num, den), u[:, j] - u[0, j], t)
-        q[:, j] = y + u[0, j]
-        _, qd[:, j], _ = signal.lsim(signal.lti([1.0, 0.0], den), u[:, j] - u[0, j], t)  # s G(s): the speed
-        qdd[:, j] = (u[:, j] - q[:, j] - 2 * m.omega_s * m.zeta * qd[:, j]) / m.omega_s**2
-    keep = slice(0, None, 10)
-    tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q[keep], qd[keep], qdd[keep])])
-    zmp = np.array([model.zmp(a, b, c) for a, b, c in zip(q[keep], qd[keep], qdd[keep])])
+def _executed_by_scipy(model, config, route, after_s=0.0):
+    """Independent servo motion (``eq2_reference.eq2_response`` on a 1 ms grid, the route's last sample held
+    for ``after_s`` s after its end): Pinocchio RNEA torques and ZMP every 10 ms."""
+    t = np.arange(int(round((route.duration_s + after_s) / 1e-3)) + 1) * 1e-3
+    q, qd, qdd = (x[::10] for x in eq2_response(config, route, t))
+    tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    zmp = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     return tau, zmp
 
 
