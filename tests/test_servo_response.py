@@ -14,12 +14,22 @@ MOTORS = [(0.0098, 1.4), (0.0097, 0.9), (0.0021, 4.95)]  # the paper's ankle, kn
 def test_ramped_response_equals_scipy_lsim_with_linear_input(w, zeta):
     t = np.arange(0, 0.8 + 1e-12, 1e-3)
     u = 0.4 + 0.3 * np.sin(9 * t) + 0.5 * t
-    q, v, a = ramped_response(JointMotor(w, zeta), 1e-3, u)
-    _, y, _ = signal.lsim(signal.lti([1.0], [w**2, 2 * w * zeta, 1.0]), u - u[0], t)
+    q, v, _ = ramped_response(JointMotor(w, zeta), 1e-3, u)
+    den = [w**2, 2 * w * zeta, 1.0]
+    _, y, _ = signal.lsim(signal.lti([1.0], den), u - u[0], t)
+    _, speed, _ = signal.lsim(signal.lti([1.0, 0.0], den), u - u[0], t)  # s G(s)
     assert np.abs(q - (y + u[0])).max() < 1e-9
-    # Eq. 2 itself: w^2 a + 2 w zeta v + q = u at every grid time
-    assert np.abs(w**2 * a + 2 * w * zeta * v + q - u).max() < 1e-9
-    assert np.abs(v[1:-1] - np.gradient(q, t)[1:-1]).max() < 5e-3 * max(1.0, np.abs(v).max())
+    assert np.abs(v - speed).max() < 1e-7
+
+
+@pytest.mark.parametrize("w, zeta", MOTORS)
+def test_ramped_response_from_rest_away_from_the_first_command_equals_scipy_lsim(w, zeta):
+    """At rest at 0.2 rad while the command starts at 0.5 rad (a step at t = 0, then a ramp)."""
+    t = np.arange(0, 0.5 + 1e-12, 1e-3)
+    u = 0.5 + 0.4 * t
+    q, _, _ = ramped_response(JointMotor(w, zeta), 1e-3, u, 0.2)
+    _, y, _ = signal.lsim(signal.lti([1.0], [w**2, 2 * w * zeta, 1.0]), u - 0.2, t)  # from zero state
+    assert np.abs(q - (y + 0.2)).max() < 1e-9
 
 
 def test_a_basis_of_columns_responds_as_each_column_alone():

@@ -8,34 +8,28 @@ from scipy.signal import lfilter
 from standup.model.motor import JointMotor
 
 
-def ramp_filter(motor: JointMotor, step_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(b_angle, b_velocity, a): the exact step x[k+1] = Phi x[k] + G0 u[k] + G1 (u[k+1] - u[k]) / step_s of
-    Eq. 2 for a command ramping between grid times (``JointMotor.hold_matrices`` of degree 1) as two
-    second-order IIR filters in z^-1 from the command to the angle and to the velocity, sharing a."""
-    phi, gamma = motor.hold_matrices(step_s, degree=1)
-    late = gamma[:, 1] / step_s            # input vector of u[k + 1]
-    early = gamma[:, 0] - late             # and of u[k]
-    # (zI - Phi)^-1 = (z I + M) / det(zI - Phi), M = adj(-Phi) part; numerator z^2 late + z (early + M late) + M early
-    m = np.array([[-phi[1, 1], phi[0, 1]], [phi[1, 0], -phi[0, 0]]])
-    coeffs = np.array([late, early + m @ late, m @ early])  # (3, 2): z^2, z, 1 for (angle, velocity)
-    a = np.array([1.0, -np.trace(phi), np.linalg.det(phi)])
-    return coeffs[:, 0], coeffs[:, 1], a
-
-
-def ramped_response(motor: JointMotor, step_s: float, commands):
+def ramped_response(motor: JointMotor, step_s: float, commands, angle0=None):
     """The exact response of ``motor`` to ``commands`` (F,) or (F, m) rad on a uniform grid of ``step_s`` (s),
     the command ramping linearly from each grid time to the next (first-order hold: no jump for the joint
-    to ring on), from rest at the first command. Returns (angle rad, velocity rad/s, acceleration rad/s^2),
-    each shaped like ``commands``: the state at every grid time and Eq. 2's acceleration at that time's
-    command. Linear in the commands, so it maps a whole basis at once (m columns)."""
+    to ring on), from rest at ``angle0`` (rad, default the first command). Returns (angle rad, velocity
+    rad/s, acceleration rad/s^2), each shaped like ``commands``: the state at every grid time and Eq. 2's
+    acceleration at that time's command. Linear in the commands, so it maps a whole basis at once (m columns).
+
+    The step x[k+1] = Phi x[k] + g0 du[k] + g1 (du[k+1] - du[k]) / h (``JointMotor.hold_matrices`` of
+    degree 1, du = command - angle0) makes each state component the sum of two second-order filters,
+    (zI - Phi)^-1 b of du[k] and of du[k+1], with b = g0 - g1 / h and g1 / h (x[k] uses the inputs before k)."""
     u = np.asarray(commands, float)
-    first = u[:1]
-    b_q, b_v, a = ramp_filter(motor, step_s)
-    q = first + lfilter(b_q, a, u - first, axis=0)
-    v = lfilter(b_v, a, u - first, axis=0)
-    a_cont, b_cont = motor.state_matrices()
-    acc = a_cont[1, 0] * q + a_cont[1, 1] * v + b_cont[1] * u
-    return q, v, acc
+    rest = u[:1] if angle0 is None else np.asarray(angle0, float)
+    du = u - rest
+    phi, gamma = motor.hold_matrices(step_s, degree=1)
+    den = [1.0, -np.trace(phi), np.linalg.det(phi)]
+    pad = np.zeros((1,) + u.shape[1:])
+    q, v = rest + np.zeros_like(u), np.zeros_like(u)
+    for b, drive in ((gamma[:, 0] - gamma[:, 1] / step_s, du[:-1]), (gamma[:, 1] / step_s, du[1:])):
+        drive = np.concatenate([drive, pad])
+        q += lfilter([0.0, b[0], phi[0, 1] * b[1] - phi[1, 1] * b[0]], den, drive, axis=0)
+        v += lfilter([0.0, b[1], phi[1, 0] * b[0] - phi[0, 0] * b[1]], den, drive, axis=0)
+    return q, v, motor.acceleration(q, v, u)
 
 
 def fine_step(cycle_s: float, servo_step_s: float) -> tuple[float, int]:

@@ -7,30 +7,20 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import least_squares
-from scipy.signal import lfilter
 
 from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.model.joints import JOINTS
 from standup.model.motor import JointMotor
+from standup.model.servo_response import ramped_response
 from standup.nao.almemory import QUANTITY_PATH
 
 
 def simulate(omega_s: float, zeta: float, t_fine: np.ndarray, u_fine: np.ndarray, y0: float) -> np.ndarray:
     """Angle response (rad) of G(s) on a uniform grid ``t_fine`` to the input ``u_fine`` taken as
-    linear between grid points (exact first-order-hold solution), starting at rest at ``y0``."""
-    h = float(t_fine[1] - t_fine[0])
-    phi, gamma = JointMotor(omega_s, zeta).hold_matrices(h, 1)
-    du = u_fine - y0  # work about the rest point
-    # x[k+1] = phi x[k] + gamma_0 du[k] + gamma_1 (du[k+1] - du[k]) / h: the angle is the sum of two
-    # linear filters, of du[k] and of du[k+1], each the transfer function (1, 0) (z I - phi)^-1 b
-    # = (b_0 z + phi_01 b_1 - phi_11 b_0) / (z^2 - trace(phi) z + det(phi)) (y[k] uses the inputs before k)
-    den = [1.0, -np.trace(phi), np.linalg.det(phi)]
-    y = np.zeros(len(t_fine))
-    for b, drive in ((gamma[:, 0] - gamma[:, 1] / h, du[:-1]), (gamma[:, 1] / h, du[1:])):
-        num = [0.0, b[0], phi[0, 1] * b[1] - phi[1, 1] * b[0]]
-        y += lfilter(num, den, np.append(drive, 0.0))
-    return y0 + y
+    linear between grid points (exact first-order-hold solution), starting at rest at ``y0``
+    (``standup.model.servo_response.ramped_response``)."""
+    return ramped_response(JointMotor(omega_s, zeta), float(t_fine[1] - t_fine[0]), u_fine, y0)[0]
 
 
 @dataclass
