@@ -14,8 +14,8 @@ from standup.evaluate.paper import paper_results
 from standup.io.files import atomic_write_json, atomic_write_text
 from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
+from standup.protocol.grid import PARAMETERS
 
-GRID_KEYS = ("learning_rate", "trace_decay", "epsilon_half_life_episodes")
 #: Sections that only shape the evaluation, not a learning run: left out of what the protocol
 #: fingerprints, so changing them reuses the finished runs. ([electrical] is not among them: the
 #: learner's simulator ends an episode beyond the motors' torque-speed envelope, built from it.)
@@ -25,7 +25,7 @@ EVALUATION_SECTIONS = ("evaluation", "sensor_log", "reproduce", "compare", "ppo"
 def quick_config(config: Config) -> Config:
     """``config`` with ``[reproduce.quick]`` applied: fewer episodes, runs and grid values."""
     q = config.reproduce.quick
-    grid = replace(config.calibration.grid, **{k: getattr(q, k) for k in GRID_KEYS})
+    grid = replace(config.calibration.grid, **{k: getattr(q, k) for k in PARAMETERS})
     return replace(config, learning=replace(config.learning, episodes=q.episodes),
                    calibration=replace(config.calibration, runs=q.runs, best_runs=q.best_runs, grid=grid))
 
@@ -77,15 +77,20 @@ def run_reproduce(model, config: Config, out_dir: str | Path, quick: bool = Fals
 
 
 def _reproduce_on(engine, model, cfg: Config, out: Path, quick: bool, progress: bool) -> ReproduceResult:
-    from standup.protocol.calibration import config_fingerprint, make_payload, run_best, run_calibration
-    from standup.protocol.grid import grid_from_mapping
+    from standup.protocol.calibration import (
+        config_fingerprint,
+        make_payload,
+        run_best,
+        run_calibration,
+    )
+    from standup.protocol.grid import default_grid
 
     start = time.perf_counter()
     cpu_start = time.process_time()
     atomic_write_text(out / "config.toml", config_to_toml(cfg))
     learn_cfg = cfg.without(*EVALUATION_SECTIONS)
-    grid = grid_from_mapping(cfg.calibration.grid.as_dict(), "config [calibration.grid]", cfg.learning.as_dict())
-    evaluation_payload = {**make_payload(model, cfg, with_outputs=False)}
+    grid = default_grid(cfg, "config [calibration.grid]")
+    evaluation_payload = make_payload(model, cfg, with_outputs=False)
     optimum = engine.submit(optimum_task, evaluation_payload)  # first in the queue: beside the sweep's runs
     stages = StageClock()
     cal = run_calibration(model, learn_cfg, grid, out_dir=out / "calibration", progress=progress, engine=engine)
@@ -160,8 +165,8 @@ def _reproduce_on(engine, model, cfg: Config, out: Path, quick: bool, progress: 
 def optimum_task(payload: dict) -> tuple:
     """(the energy-optimal route of the routine's duration, or None; notes), solved in a worker as
     ``standup.optimal_column.optimal_motion`` "auto" solves it."""
-    from standup.protocol.calibration import worker_model
     from standup.optimal.column import optimal_motion, solve_optimal_route
+    from standup.protocol.calibration import worker_model
 
     model, cfg, notes = worker_model(payload), payload["config"], []
     if optimal_motion("auto", model, cfg, progress=False, notes=notes) is None:
@@ -184,9 +189,9 @@ def optimal_from_worker(solved: tuple, model, cfg: Config, notes: list[str]):
 
 def mujoco_task(payload: dict, routine, out_dir, optimal_route) -> tuple:
     """(the MuJoCo column, its notes), simulated in a local worker (``standup.simulate_column.mujoco_column``)."""
-    from standup.protocol.calibration import worker_model
-    from standup.optimal.column import remember_optimal_route
     from standup.contact.column import mujoco_column
+    from standup.optimal.column import remember_optimal_route
+    from standup.protocol.calibration import worker_model
 
     model, cfg, notes = worker_model(payload), payload["config"], []
     if optimal_route is not None:
@@ -197,8 +202,8 @@ def mujoco_task(payload: dict, routine, out_dir, optimal_route) -> tuple:
 def spread_task(payload: dict, job: tuple) -> dict:
     """One best-of-N run's spread row (``standup.run_spread.evaluate_run``), in a worker; ``job`` is
     (record, route times, route angles)."""
-    from standup.protocol.calibration import worker_model
     from standup.model.route import Route
+    from standup.protocol.calibration import worker_model
     from standup.protocol.run_spread import evaluate_run
 
     record, t, q = job
@@ -206,7 +211,7 @@ def spread_task(payload: dict, job: tuple) -> dict:
 
 
 def spread_on(engine, payload: dict, best, stock_metrics: dict) -> tuple[list[dict], dict]:
-    """(rows in run order, summary) of ``standup.run_spread.best_spread``, the runs evaluated on ``engine``."""
+    """(rows in run order, ``run_spread.spread_summary``) of every best-of-N run, evaluated on ``engine``."""
     from standup.protocol.calibration import config_with_params, worker_model
     from standup.protocol.run_spread import run_route, spread_summary
 

@@ -78,10 +78,3 @@ def spread_summary(rows: list[dict]) -> dict:
                           "passes (torque-speed envelope included); savings against the stock routine "
                           "(100 (stock - run) / stock), and the 4 s routine's CoM x mean (mm, Fig. 9's); quartiles by "
                           "linear interpolation"}
-
-
-def best_spread(best, model, cfg: Config, params_cfg: Config, stock_metrics: dict) -> tuple[list[dict], dict]:
-    """(rows in run order, summary) for a ``BestResult``."""
-    rows = [evaluate_run(run_route(best.out_dir, r, model, params_cfg), r, model, cfg, stock_metrics)
-            for r in sorted(best.records, key=lambda r: r["run"])]
-    return rows, spread_summary(rows)

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from standup.config.load import declared_setting
 from standup.config.sections import Config
 from standup.config.vector import Field, VectorLayout
 from standup.model import kernel
@@ -76,15 +75,6 @@ M_AD00, M_AD01, M_AD10, M_AD11, M_BD0, M_BD1, M_AC0, M_AC1, M_BC, M_B10, M_B11 =
 N_MOTOR = 11
 
 
-#: Eq. 5's torque term per control step: the |tau| of the joints summed (the paper's overall torque) or averaged.
-TORQUE_MEASURES = declared_setting("reward.torque_measure").choices
-
-
-#: Which position range the learner must stay in: "check" = the range ``standup check`` allows a
-#: routine (``standup.model.bounds.position_bounds``), "urdf" = the URDF limits +- [reward] limit_tolerance_rad.
-POSITION_LIMITS = declared_setting("reward.position_limits").choices
-
-
 def position_limits(model, config: Config) -> tuple[np.ndarray, np.ndarray, float]:
     """(lower (3,), upper (3,), tolerance) rad: leaving [lower - tolerance, upper + tolerance] is "limit"."""
     if config.reward.position_limits == "check":
@@ -111,24 +101,24 @@ def sim_params(model, config: Config) -> np.ndarray:
     envelope = TorqueSpeedEnvelope.from_config(config)
     return SIM_FIELDS.pack(config, {
         "VCMD_MAX": command_velocity_limits(model, config),
-        "MAX_STEPS": max(1, int(round(config.sim.episode_timeout_s / dt))),
+        "MAX_STEPS": control_steps(config.sim.episode_timeout_s, dt),
         "LOWER": lower, "UPPER": upper, "LIMIT_TOL": tolerance, "STAND_Q": stand, "CROUCH_Q": crouch,
         "PITCH_CROUCH": model.torso_pitch(crouch), "PITCH_STAND": model.torso_pitch(stand),
         "ENV_STALL": envelope.stall_torque_nm, "ENV_NO_LOAD": envelope.no_load_speed_rad_s,
         "ROUTINE_STEPS": routine_steps(config)})
 
 
-#: Over what Eq. 5's average torque is taken: "routine" = the sent routine's duration ([resample]
-#: duration_s), the route then held still at the posture it stood in; "episode" = the episode's steps.
-TORQUE_AVERAGES = declared_setting("reward.torque_average").choices
+def control_steps(seconds: float, dt_s: float) -> int:
+    """Whole control steps of ``dt_s`` (s) in ``seconds`` (s), rounded, at least 1."""
+    return max(1, int(round(seconds / dt_s)))
 
 
-def routine_steps(config: dict) -> float:
+def routine_steps(config: Config) -> float:
     """Control steps of the routine Eq. 5's average torque covers: ``[resample] duration_s`` / ``[sim]
     control_dt_s`` for ``[reward] torque_average = "routine"``, 0 (the episode's own steps) for "episode"."""
     if config.reward.torque_average != "routine":
         return 0.0
-    return float(max(1, int(round(config.resample.duration_s / config.sim.control_dt_s))))
+    return float(control_steps(config.resample.duration_s, config.sim.control_dt_s))
 
 
 def motor_matrices(motor: MotorModel, command_hold: str = "ramp") -> np.ndarray:
@@ -393,4 +383,4 @@ def action_index(ankle_change: int, knee_change: int) -> int:
 
 __all__ = ["StandUpSim", "StepResult", "sim_step", "sim_reset", "sim_params", "motor_matrices",
            "eq5_reward", "average_torque", "classify", "envelope_usage", "command_velocity_limits", "action_index",
-           "OUTCOMES", "N_ACTIONS", "TORQUE_MEASURES", "TORQUE_AVERAGES", "routine_steps"]
+           "OUTCOMES", "N_ACTIONS", "routine_steps", "control_steps"]
