@@ -260,7 +260,7 @@ def bumped(model, traj, coeffs, span):
 
 
 @pytest.mark.slow
-def test_a_refined_time_grid_changes_the_cost_by_less_than_one_percent(model):
+def test_a_refined_time_grid_changes_the_cost_by_about_one_percent(model):
     """The default grid (25 ms knots, 10 ms samples) against one twice as fine. (The test's coarse
     50 ms knots are 1-2 % off: the optimum rises at the knee's velocity limit, see docs/optimum.md.)
     The servo check's constraints (judged at the grid's samples) put the two 1.0 % apart (measured
@@ -284,11 +284,11 @@ def test_a_refined_time_grid_changes_the_cost_by_less_than_one_percent(model):
 
 @pytest.mark.slow
 def test_optimum_costs_less_than_a_learned_route(model, config, solved):
-    from standup.learn.qlambda import learn
-    from standup.learn.resample import route_4s
+    """Against the default protocol's learned routine, one that stood and passes the checks."""
+    from pathlib import Path
 
-    result = learn(model, config, seed=3, episodes=200)
-    learned = route_4s(result.greedy_route, model, config)
+    learned = read_route_csv(Path(__file__).parents[1] / "docs" / "reproduce_nao" / "route_4s.csv")
+    assert check_route(learned, model, config).passed
     e = {name: evaluate_motion(model, motion_from_route(r, config, name), config).metrics["total"]["lost_energy"]
          for name, r in (("learned", learned), ("optimal", solved.route))}
     assert e["optimal"] < e["learned"]

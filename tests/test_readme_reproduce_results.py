@@ -23,15 +23,15 @@ def test_readme_result_blocks_are_written_from_the_reproduce_metrics():
         assert gen.render(text, metrics) == text, f"{page} results are stale: run docs/results_block.py"
 
 
-def test_the_blocks_quote_the_headline_numbers_of_the_metrics():
-    """Independently of the generator's formatting code paths: the saving and the fractions appear."""
-    gen = _generator()
+def test_the_readme_quotes_the_headline_numbers_of_the_metrics():
+    """The README file itself (not the generator's output) states the savings, the stand count and the
+    spread's pass count of metrics.json."""
     metrics = json.loads((ROOT / "docs" / "reproduce_nao" / "metrics.json").read_text())
-    text = gen.headline(metrics)
-    s = metrics["saving_pct"]["total"]
+    text = " ".join((ROOT / "README.md").read_text().split())
+    s, spread = metrics["saving_pct"]["total"], metrics["best_spread"]
     assert f"{s['electrical_power_w']:.1f} % less electrical power" in text
     assert f"{s['lost_energy']:.1f} % less energy" in text
-    assert f"{metrics['best_spread']['runs']}" in text
+    assert f"{spread['stood']} stood" in text and f"{spread['passed']} (" in text
 
 
 def test_no_stale_numbers_of_the_earlier_run_remain():

@@ -30,8 +30,7 @@ def table_row(name: str, summary: dict) -> str:
 
 @pytest.mark.parametrize("name", RUNS)
 def test_simulate_page_table_is_the_result_files(name):
-    summary = json.loads((ROOT / "docs" / "simulate_nao" / name / "summary.json").read_text())
-    assert table_row(name, summary) in PAGE.read_text().splitlines()
+    assert table_row(name, _summary(name)) in PAGE.read_text().splitlines()
 
 
 def _summary(name):
