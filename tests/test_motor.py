@@ -145,3 +145,14 @@ def test_the_compiled_simulator_steps_its_motors_as_motor_model_step(hold):
         np.testing.assert_allclose(after.v, v, rtol=0, atol=1e-11)
         np.testing.assert_allclose(after.a, acc, rtol=1e-12, atol=1e-9)
         before = after
+
+
+def test_the_configured_step_ranges_are_the_motor_models_exact_step_range():
+    """[sim] control_dt_s and [simulate] servo_period_s are stepped by ``JointMotor.discretize``: their declared
+    ranges are its [MIN_STEP_S, MAX_STEP_S], so a valid configuration never fails inside the motor model."""
+    from standup.config.load import declared_range
+    from standup.model.motor import MAX_STEP_S, MIN_STEP_S
+
+    for key in ("sim.control_dt_s", "simulate.servo_period_s"):
+        r = declared_range(key)
+        assert (r.low, r.high, r.low_closed, r.high_closed) == (MIN_STEP_S, MAX_STEP_S, True, True), key

@@ -443,7 +443,7 @@ def test_the_optimum_executed_through_the_servos_stays_inside_the_effort_limit_a
     while the joints settle after it, stays inside the URDF effort and the check's ZMP margin; ``standup
     check`` passes it, servo check included; the optimum's servo rows are the check's servo motion."""
     from standup.evaluate.checks import servo_motion
-    from standup.optimal.servo import executed_problem
+    from standup.optimal.views import executed_problem
 
     config = load_config()
     solved = optimal_route(model, config)
@@ -465,14 +465,13 @@ def test_the_optimum_of_the_route_alone_fails_the_servo_check_as_its_execution_e
     """Without the servo constraints, the optimum's own samples pass every check, but the motion the servos
     make of it needs more knee torque than the URDF allows (independently: scipy and Pinocchio): the servo
     check says no."""
-    from standup.model.route import Route
     from standup.optimal.solve import solve
 
     o = config.optimal
     problem = StandUpProblem(model, o.duration_s, round(o.duration_s / o.knot_spacing_s), o.sample_dt_s,
                              o.route_dt_s)
     res = solve(problem, problem_bounds(model, config), o)
-    route = Route(problem.t_route, problem.trajectory(res.x, problem.t_route).q)
+    route = res.route
     report = check_route(route, model, config)
     assert [r.name for r in report.failed] == ["servo"]
     tau, _ = _executed_by_scipy(model, config, route)

@@ -46,12 +46,11 @@ def _route_entry(model, config, route, solver=None) -> dict:
 def _solve(model, config, objective, envelope=True):
     """(OptimalResult, solver-grid summary) of one optimum; ``envelope=False`` drops the motor line
     and the servo constraints (the optimum as it was before the envelope, for comparison only)."""
-    from standup.model.route import Route
     from standup.optimal.constraints import problem_bounds
     from standup.optimal.objectives import ElectricalObjective, electrical_power_of
     from standup.optimal.problem import StandUpProblem
-    from standup.optimal.servo import executed_problem
     from standup.optimal.solve import solve
+    from standup.optimal.views import check_views
 
     o = config.optimal
     problem = StandUpProblem(model, o.duration_s, int(round(o.duration_s / o.knot_spacing_s)),
@@ -59,14 +58,13 @@ def _solve(model, config, objective, envelope=True):
     bounds = problem_bounds(model, config)
     if not envelope:
         bounds = dataclasses.replace(bounds, usage_max=math.inf)
-    executed = executed_problem(problem, config) if envelope else None
+    views = check_views(problem, config) if envelope else None
     x0 = None
     if objective == "electrical":
-        x0 = solve(problem, bounds, o, "lost-energy", executed=executed).x
+        x0 = solve(problem, bounds, o, "lost-energy", views=views).x
     result = solve(problem, bounds, o, objective, electrical=ElectricalObjective.from_config(config)
-                   if objective == "electrical" else None, x0=x0, executed=executed)
+                   if objective == "electrical" else None, x0=x0, views=views)
     assert result.success, result.status
-    result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
     power = electrical_power_of(config, result.torques, result.trajectory.qd)
     solver = {"status": result.status, "lost_energy_total": float(result.lost_energy.sum()),
               "electrical_power_w": float(problem.weights @ power / problem.duration_s)}

@@ -7,9 +7,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from standup.config.sections import Config
-from standup.contact.model import build_contact_model, require_mujoco, sole_contact, sole_tangential_force
+from standup.contact.model import (
+    build_contact_model,
+    require_mujoco,
+    sole_contact,
+    sole_tangential_force,
+)
 from standup.contact.servo import Servo
-from standup.evaluate.differentiate import spline_derivatives
+from standup.evaluate.differentiate import commanded_angles
 from standup.io.exceptions import InputError
 from standup.model.motor import MotorModel
 from standup.model.route import Route
@@ -71,10 +76,7 @@ def commands_at(route: Route, t) -> np.ndarray:
     its samples (``differentiate.spline_derivatives``, the project's definition of the motion a
     route asks for; NAO's ALMotion.angleInterpolation, which plays our routes, interpolates its
     keys smoothly too), the last sample held after the end."""
-    t = np.asarray(t, float)
-    inside = np.clip(t, route.t[0], route.t[-1])
-    q, _, _ = spline_derivatives(route.t, route.q, inside)
-    return np.where((t > route.t[-1])[:, None], route.q[-1], q)
+    return commanded_angles(route.t, route.q, t)
 
 
 def motor_response(route: Route, config: Config) -> Route:

@@ -7,11 +7,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from standup.config.sections import Config
-from standup.evaluate.differentiate import spline_derivatives
+from standup.evaluate.differentiate import commanded_angles, spline_derivatives
 from standup.model.bounds import position_bounds
-from standup.model.motor import joint_motors
 from standup.model.route import Route
-from standup.model.servo_response import ramped_response, servo_grid, settle_s
+from standup.model.servo_response import ramped_response, servo_setup
 
 #: The checks in the order they are reported.
 CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration", "torque_speed",
@@ -147,38 +146,36 @@ def judged_times(t: np.ndarray, cycle_s: float) -> np.ndarray:
     return np.append(start + np.repeat(steps / parts, parts) * j, t[-1])
 
 
+def motion_at(route: Route, model, t, q, v, a) -> ExactMotion:
+    """An ExactMotion of angles, speeds and accelerations (M, 3) at times ``t`` (M,) s: each time's data row
+    of ``route``, and Pinocchio's RNEA torques and ground wrench."""
+    row = np.searchsorted(route.t, t + 1e-12, side="right") - 1
+    tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    wrench = np.array([model.ground_wrench(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
+    return ExactMotion(t, row, q, v, a, tau, wrench)
+
+
 def exact_motion(route: Route, model, config: Config, between_samples: bool = True) -> ExactMotion:
     """The route's exact motion (see ExactMotion) with its torques and ground wrench, computed once
     for every check that judges derivatives; ``between_samples`` False: at the samples only."""
     t = judged_times(route.t, config.checks.cycle_s) if between_samples else route.t
-    q, v, a = spline_derivatives(route.t, route.q, t)
-    row = np.searchsorted(route.t, t + 1e-12, side="right") - 1
-    tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
-    wrench = np.array([model.ground_wrench(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
-    return ExactMotion(t, row, q, v, a, tau, wrench)
+    return motion_at(route, model, t, *spline_derivatives(route.t, route.q, t))
 
 
 def servo_motion(route: Route, model, config: Config) -> ExactMotion:
-    """The motion the joints execute with the route as their command: the exact motion through the samples
-    (``spline_derivatives``), its last sample held, on a grid of ``[checks] servo_step_s`` drives each
-    joint's Eq. 2 motor model (``[motor]``, ramping between grid times, from rest at the first sample);
-    judged every ``cycle_s`` over the route and ``servo_settle_time_constants`` slowest time constants
-    after it, while the joints settle."""
-    c = config.checks
-    motors = list(joint_motors(config).values())
-    t, per_cycle = servo_grid(route.duration_s, c.cycle_s, c.servo_step_s,
-                              settle_s(motors, c.servo_settle_time_constants))
+    """The motion the joints execute with the route as their command: its ``commanded_angles`` (the exact
+    motion through the samples, the last sample held) on ``servo_setup``'s grid drive each joint's Eq. 2
+    motor model (``[motor]``, ramping between grid times, from rest at the first sample); judged every
+    ``cycle_s`` over the route and ``servo_settle_time_constants`` slowest time constants after it, while
+    the joints settle."""
+    motors, t, per_cycle = servo_setup(route.duration_s, config)
     t = route.t[0] + t
-    command, _, _ = spline_derivatives(route.t, route.q, np.minimum(t, route.t[-1]))
+    command = commanded_angles(route.t, route.q, t)
     q, v, a = np.empty_like(command), np.empty_like(command), np.empty_like(command)
     for j, motor in enumerate(motors):
         q[:, j], v[:, j], a[:, j] = ramped_response(motor, t[1] - t[0], command[:, j])
     keep = slice(0, None, per_cycle)
-    t, q, v, a = t[keep], q[keep], v[keep], a[keep]
-    row = np.searchsorted(route.t, t + 1e-12, side="right") - 1
-    tau = np.array([model.rnea(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
-    wrench = np.array([model.ground_wrench(qk, vk, ak) for qk, vk, ak in zip(q, v, a)])
-    return ExactMotion(t, row, q, v, a, tau, wrench)
+    return motion_at(route, model, t[keep], q[keep], v[keep], a[keep])
 
 
 def servo_check(route: Route, model, config: Config) -> CheckResult:

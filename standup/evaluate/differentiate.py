@@ -63,6 +63,14 @@ def spline_derivatives(t, q, t_eval=None):
     return spline(t_eval), spline(t_eval, 1), spline(t_eval, 2)
 
 
+def commanded_angles(t, q, t_eval) -> np.ndarray:
+    """The angles (rad) a route of samples ``(t, q)`` commands at times ``t_eval`` (s): its not-a-knot cubic
+    (``spline_derivatives``) inside the route, the first and last sample held outside it (the robot stays
+    where the route starts and ends). Linear in ``q``: with ``q`` an identity it gives each sample's weight."""
+    t_eval = np.asarray(t_eval, float)
+    return spline_derivatives(t, q, np.clip(t_eval, t[0], t[-1]))[0]
+
+
 def find_gaps(t, factor: float) -> list[tuple[int, float]]:
     """Steps longer than ``factor`` x the median step: (data row after the gap, step in s)."""
     t = np.asarray(t, float)

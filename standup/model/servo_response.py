@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-from standup.model.motor import JointMotor
+from standup.model.motor import JointMotor, joint_motors
 
 
 def ramped_response(motor: JointMotor, step_s: float, commands, angle0=None):
@@ -51,3 +51,13 @@ def servo_grid(duration_s: float, cycle_s: float, servo_step_s: float, settle: f
     step, per_cycle = fine_step(cycle_s, servo_step_s)
     cycles = int(np.ceil((duration_s + settle) / cycle_s - 1e-9))
     return np.arange(cycles * per_cycle + 1) * step, per_cycle
+
+
+def servo_setup(duration_s: float, config) -> tuple[list[JointMotor], np.ndarray, int]:
+    """(the joints' motors, the servo grid t (F,) s from 0, steps per cycle) on which ``standup check``'s
+    servo check and the optimum's servo rows run a route of ``duration_s``: ``[checks] cycle_s``,
+    ``servo_step_s`` and ``servo_settle_time_constants`` of the ``[motor]`` models' slowest pole."""
+    c = config.checks
+    motors = list(joint_motors(config).values())
+    t, per_cycle = servo_grid(duration_s, c.cycle_s, c.servo_step_s, settle_s(motors, c.servo_settle_time_constants))
+    return motors, t, per_cycle

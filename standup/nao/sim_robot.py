@@ -10,7 +10,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from standup.config.sections import Config
-from standup.model.motor import JointMotor
+from standup.model.motor import joint_motors
 from standup.nao import joints as naoqi_joints
 from standup.nao.almemory import DCM_TIME_KEY, LOGGED_QUANTITIES, almemory_key, parse_almemory_key
 
@@ -56,9 +56,8 @@ class SimulatedNao:
         self.position_noise_rad = c.position_noise_rad
         self.current_noise_a = c.current_noise_a
         self.rng = np.random.default_rng(c.noise_seed)
-        motors = config.motor
-        self.joint_motors = [JointMotor(getattr(motors, MOTOR_OF[j[1:]]).omega_s, getattr(motors, MOTOR_OF[j[1:]]).zeta)
-                             for j in JOINTS]
+        motors = joint_motors(config)
+        self.joint_motors = [motors[MOTOR_OF[j[1:]]] for j in JOINTS]
         self.step_hold = self._hold(self.step_s)
         start = nao_posture(model, c.initial_posture)
         self.q = np.array([start[j] for j in JOINTS])

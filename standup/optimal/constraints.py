@@ -78,8 +78,10 @@ CONSTRAINTS = (
                      "four faces |tau / S +- qd / W| <= 1 of the diamond",
      "the motors' line, standup/model/envelope.py from [electrical] (stall torque, no-load speed, gear ratio, gear "
      "efficiency, motors per joint)"),
+    ("judged", "the effort, zmp and torque_speed rows also on the motion standup check judges of the route (the "
+               "not-a-knot cubic through its samples)", "standup/optimal/views.py judged_problem, [checks] cycle_s"),
     ("servo", "the effort, zmp and torque_speed rows also on the motion the joints execute with the route as "
               "their command (standup check's servo check)",
-     "the Eq. 2 motor model ([motor]) on a [checks] servo_step_s grid, standup/optimal/servo.py"),
+     "the Eq. 2 motor model ([motor]) on a [checks] servo_step_s grid, standup/optimal/views.py"),
 )
 

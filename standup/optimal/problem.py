@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,6 +12,7 @@ from scipy.interpolate import BSpline
 
 from standup.io.exceptions import InputError
 from standup.model.minimum_jerk import minimum_jerk_profile
+from standup.model.route import Route
 
 #: Degree of the B-spline that carries the ankle and knee trajectories: quintic, so that the
 #: acceleration (and hence the torque) is continuous and both ends can be put at rest.
@@ -94,7 +96,8 @@ class StandUpProblem:
         self.jac_pattern = self._jacobian_pattern()
         # sample-to-sample (chord) velocities on the route grid: what standup check limits
         self.t_route = sample_times(self.duration_s, route_dt_s or sample_dt_s, "optimal.route_dt_s")
-        lin_r, off_r = self._affine_maps(self.t_route)
+        self.route_lin, self.route_off = self._affine_maps(self.t_route)
+        lin_r, off_r = self.route_lin, self.route_off
         step = np.diff(self.t_route)[:, None]
         self.chord_lin = (lin_r[0, 1:] - lin_r[0, :-1]) / step[:, :, None]  # (M - 1, 3, nx)
         self.chord_off = (off_r[0, 1:] - off_r[0, :-1]) / step
@@ -156,6 +159,21 @@ class StandUpProblem:
             lin, off = self._affine_maps(t)
         q = lin @ x + off
         return Trajectory(t, q[0], q[1], q[2])
+
+    def route(self, x) -> Route:
+        """The route decision vector x gives: its angles at the route grid's samples ``t_route``."""
+        return Route(self.t_route, self.route_lin[0] @ np.asarray(x, dtype=float) + self.route_off[0])
+
+    def with_maps(self, t, lin, off) -> "StandUpProblem":
+        """A copy of this problem whose affine maps x -> (q, qd, qdd) are ``lin`` (3, N, 3, nx) and ``off``
+        (3, N, 3) at times ``t`` (N,) s, with its own Jacobian pattern and Pinocchio data (its ``dynamics``
+        then give that motion's torques and ground wrench; route, chord and cost weights stay this one's)."""
+        other = copy.copy(self)
+        other.t, other.n, other.lin, other.off = np.asarray(t, float), len(t), lin, off
+        other.jac_pattern = other._jacobian_pattern()
+        other.ff_data = other.ff.createData()
+        other._cache_key = None
+        return other
 
     def initial_guess(self) -> np.ndarray:
         """x that fits the stock minimum-jerk interpolation of ankle and knee (exact for a quintic)."""

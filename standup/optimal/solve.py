@@ -14,7 +14,7 @@ from standup.model.route import Route
 from standup.optimal.constraints import Bounds, constraint_violation, problem_bounds
 from standup.optimal.objectives import ElectricalObjective, electrical_power_of
 from standup.optimal.problem import StandUpProblem, Trajectory
-from standup.optimal.servo import executed_problem
+from standup.optimal.views import check_views
 
 
 @dataclass
@@ -101,12 +101,13 @@ def ipopt_options(section: Optimal, objective: str, log_path: str | Path | None,
 
 def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: str = "lost-energy",
           electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None,
-          executed: StandUpProblem | None = None) -> OptimalResult:
+          views: dict[str, StandUpProblem] | None = None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
-    ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``. ``executed``: the
-    problem's servo view (``standup.optimal.servo.executed_problem``), whose torques, ZMP and torque-speed
-    use must stay inside the same limits (``standup check``'s servo check).
+    ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``. ``views``: name ->
+    another view of the same motion (``standup.optimal.views``: what ``standup check`` judges of the route,
+    what the servos execute), whose torques, ZMP and torque-speed use must stay inside the same limits;
+    their violations are reported as ``<name>_<limit>``.
     """
     import casadi as ca
     from tqdm import tqdm
@@ -126,14 +127,14 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     qd = [mats[1][j] @ x + problem.off[1, :, j] for j in range(3)]
     cost = objective_cost(problem, objective, x, tau, qd, electrical)
     g, lbg, ubg = constraint_rows(problem, bounds, x, q, qd, tau, fz, ty)
-    if executed is not None:
-        dyn_executed = dynamics_function(executed, on_eval=lambda: bar.update(1))
-        y_e = dyn_executed(x)
-        qd_e = [to_casadi(executed.linear_map(1, j)) @ x + executed.off[1, :, j] for j in range(3)]
-        n_e = executed.n
-        g_e, lbg_e, ubg_e = dynamic_rows(bounds, qd_e, ca.reshape(y_e[: 3 * n_e], 3, n_e).T, y_e[3 * n_e: 4 * n_e],
-                                         y_e[4 * n_e:])
-        g, lbg, ubg = g + g_e, lbg + lbg_e, ubg + ubg_e
+    view_dynamics = []  # keeps each view's callback alive while the solver runs
+    for view in (views or {}).values():
+        view_dynamics.append(dynamics_function(view, on_eval=lambda: bar.update(1)))
+        y_v, n_v = view_dynamics[-1](x), view.n
+        qd_v = [to_casadi(view.linear_map(1, j)) @ x + view.off[1, :, j] for j in range(3)]
+        g_v, lbg_v, ubg_v = dynamic_rows(bounds, qd_v, ca.reshape(y_v[: 3 * n_v], 3, n_v).T, y_v[3 * n_v: 4 * n_v],
+                                         y_v[4 * n_v:])
+        g, lbg, ubg = g + g_v, lbg + lbg_v, ubg + ubg_v
     opts = ipopt_options(section, objective, log_path, warm_start=x0 is not None)
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", sum(len(b) for b in lbg))
     opts["hess_lag"] = ca.Function("nlp_hess_l", [x, ca.MX.sym("p", 0), lam_f, lam_g],
@@ -154,12 +155,12 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     tau_opt, wrench = problem.dynamics(x_opt)
     zmp_x = -wrench[:, 1] / wrench[:, 0]
     violation = constraint_violation(traj, tau_opt, zmp_x, bounds)
-    if executed is not None:
-        tau_e, wrench_e = executed.dynamics(x_opt)
-        servo = constraint_violation(executed.trajectory(x_opt), tau_e, -wrench_e[:, 1] / wrench_e[:, 0], bounds)
-        violation.update({f"servo_{k}": v for k, v in servo.items() if k not in ("position_rad", "velocity_rad_s")})
+    for name, view in (views or {}).items():
+        tau_v, wrench_v = view.dynamics(x_opt)
+        seen = constraint_violation(view.trajectory(x_opt), tau_v, -wrench_v[:, 1] / wrench_v[:, 0], bounds)
+        violation.update({f"{name}_{k}": v for k, v in seen.items() if k not in ("position_rad", "velocity_rad_s")})
     return OptimalResult(
-        route=Route(traj.t, traj.q), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
+        route=problem.route(x_opt), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
         lost_energy=problem.lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
         status=str(stats.get("return_status")), success=bool(stats.get("success")), iterations=iterations,
         violation=violation, x=x_opt, problem=problem, bounds=bounds)
@@ -182,15 +183,14 @@ def optimal_route(model, config: Config, duration_s: float | None = None, object
     intervals = max(2, int(round(duration_s / section.knot_spacing_s)))
     problem = StandUpProblem(model, duration_s, intervals, section.sample_dt_s, section.route_dt_s)
     bounds = problem_bounds(model, config)
-    executed = executed_problem(problem, config)
+    views = check_views(problem, config)
     x0 = None
     if objective == "electrical":
-        first = solve(problem, bounds, section, "lost-energy", progress=progress, executed=executed)
+        first = solve(problem, bounds, section, "lost-energy", progress=progress, views=views)
         x0 = first.x
     electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
     result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress,
-                   x0=x0, executed=executed)
-    result.route = Route(problem.t_route, problem.trajectory(result.x, problem.t_route).q)
+                   x0=x0, views=views)
     result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
                                       / problem.duration_s)
     return result
