@@ -108,3 +108,48 @@ def test_samples_beyond_the_check_range_are_brought_inside(model):
     out = route_4s(Route(t, path), model, config)
     assert out.q[:, 1].min() >= lo[1]
     assert np.all(out.q <= hi)
+
+
+def _stepped_start_route(model):
+    """A learner-like route: from rest at Crouch the joints step straight to 0.4 rad/s towards Stand
+    (the motor output of a velocity step, here without the motors' ~20 ms rise), 50 ms samples."""
+    crouch, stand = model.posture("crouch"), model.posture("stand")
+    t = np.arange(41) * 0.05
+    s = np.minimum(0.4 * t / np.abs(stand - crouch).max(), 1.0)
+    return Route(t, crouch + s[:, None] * (stand - crouch)), crouch, stand
+
+
+def test_the_routine_starts_at_rest_when_the_route_steps_its_speed_at_the_start(model):
+    """NAO is at rest at Crouch when a routine begins, so its first samples must not ask for a
+    velocity step. The route steps to its speed at once; the smoothed routine's velocity at t = 0 (the
+    check's not-a-knot cubic through the samples) is ~0, where the route held before t = 0 and smoothed
+    would start at about half its speed."""
+    from standup.evaluate.differentiate import spline_derivatives
+
+    src, crouch, stand = _stepped_start_route(model)
+    out = resample_route(src, crouch, stand, 4.0, 0.01, fade_s=0.5, smoothing_s=0.1, timing="hold")
+    _, v, _ = spline_derivatives(out.t, out.q)
+    early = np.abs(v[out.t <= 0.5]).max(axis=0)
+    assert np.all(np.abs(v[0]) < 0.01 * early), (v[0], early)
+    np.testing.assert_array_equal(out.q[0], crouch)
+
+
+def test_the_smoothing_at_the_start_is_a_gaussian_of_the_route_mirrored_about_t0(model):
+    """Independent of our convolution: scipy's gaussian_filter1d in "mirror" mode (the samples
+    reflected about the first one, q(-t) = q(t)) of the route on the 10 ms grid, then the start's
+    offset from Crouch faded out with the minimum-jerk weight over fade_s, equals the routine up to
+    where the end's kernel begins."""
+    from scipy.ndimage import gaussian_filter1d
+
+    from standup.learn.resample import monotone_interpolant
+
+    src, crouch, stand = _stepped_start_route(model)
+    sigma, dt, fade = 0.1, 0.01, 0.5
+    out = resample_route(src, crouch, stand, 4.0, dt, fade_s=fade, smoothing_s=sigma, timing="hold")
+    grid = np.arange(401) * dt
+    plain = monotone_interpolant(src.t, src.q)(np.minimum(grid, src.t[-1]))
+    blurred = gaussian_filter1d(plain, sigma / dt, axis=0, mode="mirror", truncate=4.0)
+    w = minimum_jerk(np.clip(grid / fade, 0.0, 1.0))[:, None]
+    expected = blurred + (1.0 - w) * (crouch - blurred[0])
+    head = grid <= 4.0 - fade - 4 * sigma - dt
+    np.testing.assert_allclose(out.q[head], expected[head], atol=1e-12)

@@ -44,8 +44,8 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
                    bounds: tuple[np.ndarray, np.ndarray] | None = None, timing: str = "stretch") -> Route:
     """``route`` stretched to ``duration_s`` and sampled every ``dt_s`` (s), beginning exactly at
     ``start`` and ending exactly at ``goal`` (rad, (3,) each): PCHIP through the (stretched) samples,
-    smoothed with a Gaussian of standard deviation ``smoothing_s`` (s; the route held at its first and
-    last sample outside it), its offset from ``start`` at t = 0 faded out over the first ``fade_s``,
+    smoothed with a Gaussian of standard deviation ``smoothing_s`` (s; the route mirrored about its
+    first sample before it, so the routine starts at rest, and held at its last sample after it), its offset from ``start`` at t = 0 faded out over the first ``fade_s``,
     blended onto ``goal`` over the last ``fade_s`` (s). With ``bounds`` (lower, upper rad) the route's
     samples are clipped into them first. ``timing`` (``TIMINGS``): "stretch" the route over the whole
     duration, or "hold" it at its own speed and hold its last sample (compressed if longer). Smoothing
@@ -62,7 +62,10 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     goes beyond them, so the routine does not overshoot what was learned, as the earlier clamped cubic
     spline did (a learned knee whose lowest sample was -0.01 rad became -0.102 rad, past NAO's limit);
     (3) smooth with a Gaussian of ``smoothing_s`` (the learner's velocity steps would otherwise
-    become acceleration bursts; a non-negative kernel keeps the routine monotone and in range);
+    become acceleration bursts; a non-negative kernel keeps the routine monotone and in range); before
+    t = 0 the route is its mirror image, which keeps the smoothed routine at rest at t = 0 (held
+    there, the smoothing would carry the motion after t = 0 into the first sample: a routine starting
+    at about half the learned speed, a velocity step for a robot at rest, which its joints follow late);
     (4) blend to the goal over the last ``fade_s`` only: q(t) = (1 - w) q_route(t) + w goal with the
     minimum-jerk weight w rising from 0 to 1 over the final ``fade_s``, so the end lands exactly on
     Stand with zero velocity, the rest of the routine is what was learned, and every sample stays
@@ -99,8 +102,11 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     kernel = gaussian_kernel(smoothing_s, dt_s)
     pad = len(kernel) // 2
     interpolant = monotone_interpolant(t_src, samples)
-    q = interpolant(np.clip(np.concatenate([t[0] - dt_s * np.arange(pad, 0, -1), t,
-                                            t[-1] + dt_s * np.arange(1, pad + 1)]), 0.0, t_src[-1]))
+    padded_t = np.concatenate([t[0] - dt_s * np.arange(pad, 0, -1), t, t[-1] + dt_s * np.arange(1, pad + 1)])
+    # Before t = 0 the route is its own mirror image, q(-t) = q(t): it starts at rest (zero slope), so
+    # the smoothed routine is even about t = 0 and starts at rest too (held there, it would start with
+    # the smoothed share of the motion after t = 0 as a velocity step). After its end it is held.
+    q = interpolant(np.clip(np.abs(padded_t), 0.0, t_src[-1]))
     q = np.column_stack([np.convolve(q[:, j], kernel, mode="valid") for j in range(q.shape[1])])
     w_start = fade_weight(t, 0.0, fade_s)[:, None]
     w_end = fade_weight(t, duration_s - fade_s, fade_s)[:, None]
