@@ -73,7 +73,9 @@ def test_learned_routine_stands_in_mujoco_with_its_energy_as_evaluated(nao, conf
     assert result.verdict.name == "stood", result.verdict.reasons
     for key, diff in _energy_diffs(result.agreement).items():
         assert abs(diff) < TOLERANCE_PCT, key
-    assert result.agreement["cop_vs_zmp"]["rms_diff_route_m"] < COP_TOLERANCE_M
+    cop = result.agreement["cop_vs_zmp"]
+    assert cop["max_abs_diff_route_m"] < COP_TOLERANCE_M, cop  # over the whole motion: the 5 mm
+    assert cop["max_abs_diff_simulated_motion_m"] < 1e-4, cop
     _assert_like_for_like_within_one_percent(result.agreement)
 
 
