@@ -45,13 +45,13 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     """``route`` stretched to ``duration_s`` and sampled every ``dt_s`` (s), beginning exactly at
     ``start`` and ending exactly at ``goal`` (rad, (3,) each): PCHIP through the (stretched) samples,
     smoothed with a Gaussian of standard deviation ``smoothing_s`` (s; the route mirrored about its
-    first sample before it, so the routine starts at rest, and held at its last sample after it), its offset from ``start`` at t = 0 faded out over the first ``fade_s``,
-    blended onto ``goal`` over the last ``fade_s`` (s). With ``bounds`` (lower, upper rad) the route's
-    samples are clipped into them first. ``timing`` (``TIMINGS``): "stretch" the route over the whole
-    duration, or "hold" it at its own speed and hold its last sample (compressed if longer). Smoothing
-    and the end blend are convex combinations of
-    in-range values, so the routine stays in range (the result is clipped once more for the start
-    offset's sub-milliradian share).
+    first sample before it, so the routine starts at rest, and held at its last sample after it),
+    its offset from ``start`` at t = 0 faded out over the first ``fade_s``, blended onto ``goal`` over
+    the last ``fade_s`` (s). With ``bounds`` (lower, upper rad) the route's samples are clipped into
+    them first. ``timing`` (``TIMINGS``): "stretch" the route over the whole duration, or "hold" it at
+    its own speed and hold its last sample (compressed if longer). Smoothing and the end blend are
+    convex combinations of in-range values, so the routine stays in range (the result is clipped once
+    more after the start offset's correction).
 
     Method: (1) fit the route into ``duration_s``: ``timing = "hold"`` (default) plays it at the speed
     it was learned at, which is what the simulator verified (ZMP, torque-speed envelope), and holds its
@@ -110,7 +110,7 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     q = np.column_stack([np.convolve(q[:, j], kernel, mode="valid") for j in range(q.shape[1])])
     w_start = fade_weight(t, 0.0, fade_s)[:, None]
     w_end = fade_weight(t, duration_s - fade_s, fade_s)[:, None]
-    q = q + (1.0 - w_start) * (start - q[0])  # the smoothing's offset at t = 0 (sub-mrad from a start at rest)
+    q = q + (1.0 - w_start) * (start - q[0])  # the smoothing's offset at t = 0: about what the route moves in its first smoothing_s
     q = (1.0 - w_end) * q + w_end * goal
     if bounds is not None:
         q = np.clip(q, bounds[0], bounds[1])
