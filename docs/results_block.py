@@ -221,6 +221,33 @@ def compare_findings(_: dict) -> str:
     return "\n".join(lines)
 
 
+SEEDS = DOCS / "reproduce_nao" / "seeds.json"
+
+
+def seeds_table(_: dict) -> str:
+    """The default reproduce under other root seeds, from docs/reproduce_nao/seeds.json (seeds.py)."""
+    rows = json.loads(SEEDS.read_text())["rows"]
+    n = rows[0]["runs"]
+    out = [("| root seed | best set (alpha, lambda, half-life) | electrical saving | lost-energy saving | "
+            f"share of the optimum's saving (lost energy / electrical) | CoM x mean | best of {n}: stood / pass "
+            f"check | best of {n}: lost-energy saving, median |"),
+           "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = r["best_params"]
+        out.append(f"| {r['seed']} | {p['learning_rate']:g}, {p['trace_decay']:g}, {p['epsilon_half_life_episodes']:g} | "
+                   f"{r['electrical_saving_pct']:.1f} % | {r['lost_energy_saving_pct']:.1f} % | "
+                   f"{r['lost_energy_share_pct']:.1f} % / {r['electrical_share_pct']:.1f} % | {r['com_x_mean_mm']:.1f} mm | "
+                   f"{r['stood']} / {r['passed']} | {r['spread_lost_energy_median_pct']:.1f} % |")
+    lo = min(r["lost_energy_share_pct"] for r in rows)
+    hi = max(r["lost_energy_share_pct"] for r in rows)
+    el_lo = min(r["electrical_share_pct"] for r in rows)
+    el_hi = max(r["electrical_share_pct"] for r in rows)
+    out.append("")
+    out.append(f"Over these {len(rows)} root seeds the learned routine achieves {lo:.1f} .. {hi:.1f} % of the optimum's "
+               f"lost-energy saving and {el_lo:.1f} .. {el_hi:.1f} % of its electrical saving.")
+    return "\n".join(out)
+
+
 BENCH = ROOT / "benchmarks" / "results" / "bench_protocol.json"
 
 
@@ -272,12 +299,12 @@ def _limits_doc():
 
 BLOCKS = {"headline": headline, "table": table, "compare": compare_table, "compare-findings": compare_findings,
           "simulate": simulate_table, "simulate-findings": simulate_findings, "optimum": optimum_tables,
-          "bench": bench_table}
+          "bench": bench_table, "seeds": seeds_table}
 
 #: Each page and the blocks it holds (every block must be there exactly once).
 PAGES = {
     README: ("headline", "table"),
-    DOCS / "results" / "reproduce.md": ("headline", "table"),
+    DOCS / "results" / "reproduce.md": ("headline", "table", "seeds"),
     DOCS / "results" / "compare.md": ("compare", "compare-findings"),
     DOCS / "results" / "simulate.md": ("simulate", "simulate-findings"),
     DOCS / "results" / "optimum.md": ("optimum",),

@@ -40,3 +40,30 @@ def test_no_stale_numbers_of_the_earlier_run_remain():
         text = page.read_text()
         for stale in ("19.8 %", "37.5 %", "44 % of what is possible", "would save 85 %"):
             assert stale not in text, f"{page}: {stale}"
+
+
+def test_the_seeds_table_starts_from_the_default_run_and_shares_one_optimum():
+    """docs/reproduce_nao/seeds.json (docs/reproduce_nao/seeds.py): its seed-0 row is the default run's
+    metrics.json, the other seeds are distinct, and every row's share is its saving over the same optimum's
+    saving (the optimum is deterministic, so share / saving is one constant), computed here from
+    metrics.json's stock and optimum."""
+    from standup.config.load import load_config
+
+    metrics = json.loads((ROOT / "docs" / "reproduce_nao" / "metrics.json").read_text())
+    rows = json.loads((ROOT / "docs" / "reproduce_nao" / "seeds.json").read_text())["rows"]
+    first = rows[0]
+    assert first["seed"] == 0 and first["best_params"] == metrics["protocol"]["best_params"]
+    assert first["lost_energy_saving_pct"] == metrics["saving_pct"]["total"]["lost_energy"]
+    assert first["stood"] == metrics["best_spread"]["stood"]
+    seeds = [r["seed"] for r in rows]
+    assert len(rows) >= 3 and len(set(seeds)) == len(seeds)
+    stock, optimum = metrics["baseline"]["total"], metrics["optimal"]["total"]
+    grid = load_config().calibration.grid
+    for r in rows:
+        for key, metric in (("lost_energy", "lost_energy"), ("electrical", "electrical_power_w")):
+            optimum_saving_pct = 100 * (stock[metric] - optimum[metric]) / stock[metric]
+            assert abs(r[f"{key}_share_pct"] * optimum_saving_pct / 100 - r[f"{key}_saving_pct"]) < 1e-6, (r["seed"], key)
+        assert r["best_params"]["learning_rate"] in grid.learning_rate
+        assert r["best_params"]["trace_decay"] in grid.trace_decay
+        assert r["best_params"]["epsilon_half_life_episodes"] in grid.epsilon_half_life_episodes
+        assert 0 <= r["passed"] <= r["runs"] and 0 <= r["stood"] <= r["runs"]

@@ -11,3 +11,5 @@ done
 cp "$run/evaluation/report.md" "$here/evaluation_report.md"
 cp "$run"/evaluation/fig*.png "$here/"
 "$root/.venv/bin/python" "$root/docs/results_block.py"
+echo "seeds.json (the table under other root seeds) is not rewritten here: after a change to the protocol, run" >&2
+echo "  .venv/bin/python docs/reproduce_nao/seeds.py RUNS_DIR, then docs/results_block.py" >&2

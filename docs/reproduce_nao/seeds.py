@@ -1,0 +1,70 @@
+"""The default `standup reproduce` again under other root seeds ([calibration] seed): how far the headline
+moves with the protocol's own randomness. Runs what is missing and writes docs/reproduce_nao/seeds.json:
+
+    .venv/bin/python docs/reproduce_nao/seeds.py RUNS_DIR [SEED ...]     (default seeds 1 2 3 4)
+
+Seed 0 is the default run itself (docs/reproduce_nao/metrics.json); each other seed's run goes to
+RUNS_DIR/seed_N (a finished one is reused). Then run docs/results_block.py for the results page.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+SEEDS_JSON = HERE / "seeds.json"
+
+
+def seed_row(seed: int, metrics: dict) -> dict:
+    """The figures of one run's metrics.json that the seeds table shows (percent, mm, s)."""
+    spread = metrics["best_spread"]
+    protocol = metrics["protocol"]
+    return {
+        "seed": seed,
+        "best_params": protocol["best_params"],
+        "electrical_saving_pct": metrics["saving_pct"]["total"]["electrical_power_w"],
+        "lost_energy_saving_pct": metrics["saving_pct"]["total"]["lost_energy"],
+        "lost_energy_share_pct": 100 * metrics["saving_fraction"]["total"]["lost_energy"],
+        "electrical_share_pct": 100 * metrics["saving_fraction"]["total"]["electrical_power_w"],
+        "com_x_mean_mm": 1000 * metrics["routine"]["com"]["x_mean_m"],
+        "stood": spread["stood"], "passed": spread["passed"], "runs": spread["runs"],
+        "spread_lost_energy_median_pct": spread["saving_pct_stood"]["lost_energy"]["median"],
+        "wall_s": protocol["wall_s"],
+    }
+
+
+def run_seed(runs_dir: Path, seed: int) -> dict:
+    """metrics.json of the default reproduce with root seed ``seed`` (run unless already finished)."""
+    out = runs_dir / f"seed_{seed}"
+    metrics = out / "metrics.json"
+    if not metrics.exists():
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        overlay = runs_dir / f"seed_{seed}.toml"
+        overlay.write_text(f"[calibration]\nseed = {seed}\n")
+        print(f"seed {seed}: standup reproduce --out {out}", flush=True)
+        subprocess.run([str(ROOT / ".venv" / "bin" / "standup"), "reproduce", "--out", str(out), "--config",
+                        str(overlay), "--force"], check=True)
+    return json.loads(metrics.read_text())
+
+
+def main(argv: list[str]) -> int:
+    if not argv or argv[0].startswith("-"):
+        print(__doc__, file=sys.stderr)
+        return 2
+    runs_dir = Path(argv[0])
+    seeds = [int(s) for s in argv[1:]] or [1, 2, 3, 4]
+    rows = [seed_row(0, json.loads((HERE / "metrics.json").read_text()))]
+    rows += [seed_row(s, run_seed(runs_dir, s)) for s in seeds if s != 0]
+    SEEDS_JSON.write_text(json.dumps({"definition": "the default standup reproduce under root seeds "
+                                      "([calibration] seed); seed 0 is docs/reproduce_nao/metrics.json",
+                                      "rows": rows}, indent=2) + "\n")
+    print(f"wrote {SEEDS_JSON}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
