@@ -86,3 +86,35 @@ def _payload_and_job(payload, job):
     import os
 
     return payload["stage"], os.getpid()
+
+
+def _make_a_progress_bar(payload, job):
+    """What the optimum's solve does in a worker: a (disabled) tqdm bar, which creates tqdm's
+    multiprocessing lock, a named semaphore the worker's finalizers release when it exits normally."""
+    from tqdm import tqdm
+
+    with tqdm(total=1, disable=True) as bar:
+        bar.update(1)
+    return job
+
+
+def test_a_finished_block_lets_the_workers_exit_on_their_own_and_a_failed_one_stops_them():
+    """``running``: after a block that completes, the workers end by themselves (exit code 0: their
+    finalizers ran; a terminated worker ends by SIGTERM, -15, and leaves the resource tracker a leaked
+    semaphore to warn about when `standup reproduce` exits); after a block that raises, at once."""
+    import signal
+
+    from standup.protocol.backends import running
+
+    engine = ProcessPoolBackend(2)
+    with running(engine):
+        assert sorted(job for job, _ in engine.map_unordered(_make_a_progress_bar, None, range(4))) == [0, 1, 2, 3]
+        workers = list(engine._pool._pool)
+    assert engine._pool is None and [w.exitcode for w in workers] == [0, 0]
+
+    engine = ProcessPoolBackend(2)
+    with pytest.raises(KeyError), running(engine):
+        list(engine.map_unordered(_make_a_progress_bar, None, range(2)))
+        workers = list(engine._pool._pool)
+        raise KeyError("a stage failed")
+    assert engine._pool is None and [w.exitcode for w in workers] == [-signal.SIGTERM] * 2

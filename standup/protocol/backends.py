@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import multiprocessing
 import os
@@ -50,6 +51,8 @@ class InProcessBackend:
 
     def close(self) -> None:
         pass
+
+    finish = close
 
 
 #: Environment of local worker processes: one thread each for the numeric libraries (the workers
@@ -134,7 +137,7 @@ class ProcessPoolBackend:
         """Start ``fn(*args)`` on a worker; ``.result()`` waits for it (and raises what it raised)."""
         self.start()
         pending = self._pool.apply_async(_call, (fn, args))
-        return _Pending(pending.get)
+        return Deferred(pending.get)
 
     def _stop_pool(self) -> None:
         if self._pool is not None:
@@ -143,16 +146,17 @@ class ProcessPoolBackend:
             self._pool = None
 
     def close(self) -> None:
-        """Stop the worker processes (unfinished jobs are dropped; finished ones were already yielded)."""
+        """Stop the worker processes now (unfinished jobs are dropped; finished ones were already yielded)."""
         self._stop_pool()
 
-
-class _Pending:
-    def __init__(self, get: Callable[[], Any]):
-        self._get = get
-
-    def result(self) -> Any:
-        return self._get()
+    def finish(self) -> None:
+        """Stop the worker processes once the jobs given to them are done (they exit on their own, so their
+        finalizers run: a terminated worker leaves the resource tracker, e.g., tqdm's multiprocessing
+        lock to report as a leaked semaphore at exit)."""
+        if self._pool is not None:
+            self._pool.close()
+            self._pool.join()
+            self._pool = None
 
 
 def _ray_run(task: Callable, payload: Any, job):
@@ -188,7 +192,7 @@ class RayBackend:
     def submit(self, fn: Callable, *args):
         """Start ``fn(*args)`` as a task on the cluster; ``.result()`` waits for it."""
         ref = self._remote_call.remote(fn, args)
-        return _Pending(lambda: self._ray.get(ref))
+        return Deferred(lambda: self._ray.get(ref))
 
     def map_unordered(self, task: Callable, payload: Any, jobs: Iterable) -> Iterator[tuple[Any, Any]]:
         ray = self._ray
@@ -218,6 +222,20 @@ class RayBackend:
         if self._connected_here and ray.is_initialized():
             ray.shutdown()
             self._connected_here = False
+
+    finish = close
+
+
+@contextlib.contextmanager
+def running(engine):
+    """``engine`` for the block: finished (``finish``: its workers end once their jobs are done) when the
+    block completes, closed at once (``close``: unfinished jobs dropped) when it raises."""
+    try:
+        yield engine
+    except BaseException:
+        engine.close()
+        raise
+    engine.finish()
 
 
 def _check_reachable(address: str, timeout_s: float = 5.0) -> None:

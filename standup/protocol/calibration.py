@@ -18,7 +18,7 @@ from standup.config.sections import Config
 from standup.io.exceptions import InputError
 from standup.io.files import atomic_write_json, atomic_write_text, csv_text
 from standup.model.postures import postures_path
-from standup.protocol.backends import make_backend
+from standup.protocol.backends import make_backend, running
 from standup.protocol.grid import PARAMETERS, Grid, check_param_value
 from standup.protocol.sweep import Job, RunStore, derive_seed, fingerprint, run_sweep
 
@@ -119,11 +119,8 @@ def borrowed_or_opened(engine, backend: str, workers: int | None, address: str |
     if engine is not None:
         yield engine
         return
-    own = open_backend(backend, workers, address)
-    try:
+    with running(open_backend(backend, workers, address)) as own:
         yield own
-    finally:
-        own.close()
 
 
 # The Q table of this worker's last run (each run's summary is made before the next run starts).

@@ -65,15 +65,14 @@ def run_reproduce(model, config: Config, out_dir: str | Path, quick: bool = Fals
     One backend (``workers`` local processes, or the Ray cluster at ``address``) runs every stage: the
     energy optimum (solved on a worker while the sweep runs), the calibration, the best of N and the
     evaluation of the best-of-N runs."""
+    from standup.protocol.backends import running
     from standup.protocol.calibration import open_backend
 
     out = Path(out_dir)
     cfg = quick_config(config) if quick else config
     engine = open_backend(backend, workers, address)  # before anything is written: a bad address writes nothing
-    try:
+    with running(engine):
         return _reproduce_on(engine, model, cfg, out, quick, progress)
-    finally:
-        engine.close()
 
 
 def _reproduce_on(engine, model, cfg: Config, out: Path, quick: bool, progress: bool) -> ReproduceResult:
