@@ -271,8 +271,8 @@ def test_the_files_page_states_the_declared_limits_and_the_check_list_as_generat
 
 def test_servo_motion_is_eq2_of_the_exact_motion_over_an_irregular_route_and_the_settling_after_it(model):
     """An irregular route (150 random sample times, 2.0037 s, not whole cycles): the servo check's motion
-    equals scipy's Eq. 2 response and Pinocchio's torques, every 10 ms from 0 through whole cycles until
-    5 slowest time constants (1 / min |Re pole| of the [motor] models) after the end."""
+    equals scipy's Eq. 2 response and Pinocchio's torques, every servo step (1 ms) from 0 through whole
+    10 ms cycles until 5 slowest time constants (1 / min |Re pole| of the [motor] models) after the end."""
     from standup.config.load import load_config
     from standup.evaluate.checks import servo_motion
 
@@ -287,12 +287,12 @@ def test_servo_motion_is_eq2_of_the_exact_motion_over_an_irregular_route_and_the
              for m in (config.motor.ankle, config.motor.knee, config.motor.hip)]
     settle = config.checks.servo_settle_time_constants / min(np.abs(p.real).min() for p in poles)
     cycles = int(np.ceil((duration + settle) / 0.01 - 1e-9))
-    assert motion.t == pytest.approx(np.arange(cycles + 1) * 0.01, abs=1e-12)
     fine = np.arange(cycles * 10 + 1) * 0.001
+    assert motion.t == pytest.approx(fine, abs=1e-12)
     q, qd, qdd = eq2_response(config, route, fine)
     tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
-    assert np.abs(motion.q - q[::10]).max() < 1e-9
-    assert np.abs(motion.tau - tau[::10]).max() < 1e-6
+    assert np.abs(motion.q - q).max() < 1e-9
+    assert np.abs(motion.tau - tau).max() < 1e-6
     assert np.all(motion.row[motion.t > duration] == len(route) - 1)
 
 

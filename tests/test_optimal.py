@@ -427,11 +427,11 @@ def test_bounds_carry_the_envelope_of_the_configured_motors(model):
     assert bounds.usage_max == pytest.approx(1 - o.headroom)
 
 
-def _executed_by_scipy(model, config, route, after_s=0.0):
+def _executed_by_scipy(model, config, route, after_s=0.0, every=10):
     """Independent servo motion (``eq2_reference.eq2_response`` on a 1 ms grid, the route's last sample held
-    for ``after_s`` s after its end): Pinocchio RNEA torques and ZMP every 10 ms."""
+    for ``after_s`` s after its end): Pinocchio RNEA torques and ZMP every ``every`` ms."""
     t = np.arange(int(round((route.duration_s + after_s) / 1e-3)) + 1) * 1e-3
-    q, qd, qdd = (x[::10] for x in eq2_response(config, route, t))
+    q, qd, qdd = (x[::every] for x in eq2_response(config, route, t))
     tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
     zmp = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     return tau, zmp
@@ -439,25 +439,48 @@ def _executed_by_scipy(model, config, route, after_s=0.0):
 
 @pytest.mark.slow
 def test_the_optimum_executed_through_the_servos_stays_inside_the_effort_limit_and_the_sole(model):
-    """What NAO's joints make of the default optimum (Eq. 2 by scipy, RNEA by Pinocchio), over the route and
-    while the joints settle after it, stays inside the URDF effort and the check's ZMP margin; ``standup
-    check`` passes it, servo check included; the optimum's servo rows are the check's servo motion."""
+    """What NAO's joints make of the default optimum (Eq. 2 by scipy, RNEA by Pinocchio), at every
+    millisecond over the route and while the joints settle after it, stays inside the URDF effort and the
+    check's ZMP margin; ``standup check`` passes it, servo check included; the optimum's servo rows are the
+    check's servo motion."""
     from standup.evaluate.checks import servo_motion
-    from standup.optimal.views import executed_problem
+    from standup.optimal.views import executed_maps, executed_problem
 
     config = load_config()
     solved = optimal_route(model, config)
-    tau, zmp = _executed_by_scipy(model, config, solved.route, after_s=0.15)  # 6.5 ankle time constants
-    assert np.all(np.abs(tau) <= model.limits.effort * (1 + 0.005))
+    tau, zmp = _executed_by_scipy(model, config, solved.route, after_s=0.15, every=1)  # 6.5 ankle time constants
+    assert np.all(np.abs(tau) <= model.limits.effort * config.checks.effort_limit_fraction + 1e-9)
     margin = config.checks.zmp_margin_m
-    assert np.all(zmp >= model.heel_x + margin - 5e-4) and np.all(zmp <= model.toe_x - margin + 5e-4)
+    assert np.all(zmp >= model.heel_x + margin - 1e-9) and np.all(zmp <= model.toe_x - margin + 1e-9)
     report = check_route(solved.route, model, config)
     assert report.passed and report["servo"].passed
-    # the optimum constrained exactly the motion the check judges
-    executed = executed_problem(solved.problem, config)
+    # the optimum constrained exactly the motion the check judges, at every servo step
+    maps = executed_maps(solved.problem, config)
+    executed = executed_problem(solved.problem, config, np.arange(len(maps.t)), maps)
     judged = servo_motion(solved.route, model, config)
     assert np.abs(executed.trajectory(solved.x).q - judged.q).max() < 1e-9
     assert np.abs(executed.dynamics(solved.x)[0] - judged.tau).max() < 1e-6
+
+
+@pytest.mark.slow
+def test_the_optimum_constrained_every_cycle_only_passes_a_limit_between_two_cycles(model, config):
+    """The servo rows every cycle_s alone: the optimiser pushes the executed motion onto a limit at those
+    times and past it between them (independently, scipy and Pinocchio at every millisecond), which the
+    servo check, judging every servo step, rejects; solve_checked's refinement leaves nothing there."""
+    from standup.optimal.solve import solve
+    from standup.optimal.views import check_views
+
+    o = config.optimal
+    problem = StandUpProblem(model, o.duration_s, round(o.duration_s / o.knot_spacing_s), o.sample_dt_s,
+                             o.route_dt_s)
+    res = solve(problem, problem_bounds(model, config), o, views=check_views(problem, config))
+    tau, zmp = _executed_by_scipy(model, config, res.route, after_s=0.15, every=1)
+    limit = model.limits.effort * config.checks.effort_limit_fraction
+    margin = config.checks.zmp_margin_m
+    outside = np.any(np.abs(tau) > limit + 1e-9, axis=1) | (zmp < model.heel_x + margin - 1e-9) \
+        | (zmp > model.toe_x - margin + 1e-9)
+    assert outside.any()
+    assert not check_route(res.route, model, config)["servo"].passed
 
 
 @pytest.mark.slow

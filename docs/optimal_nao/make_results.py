@@ -49,8 +49,7 @@ def _solve(model, config, objective, envelope=True):
     from standup.optimal.constraints import problem_bounds
     from standup.optimal.objectives import ElectricalObjective, electrical_power_of
     from standup.optimal.problem import StandUpProblem
-    from standup.optimal.solve import solve
-    from standup.optimal.views import check_views
+    from standup.optimal.solve import solve, solve_checked
 
     o = config.optimal
     problem = StandUpProblem(model, o.duration_s, int(round(o.duration_s / o.knot_spacing_s)),
@@ -58,12 +57,13 @@ def _solve(model, config, objective, envelope=True):
     bounds = problem_bounds(model, config)
     if not envelope:
         bounds = dataclasses.replace(bounds, usage_max=math.inf)
-    views = check_views(problem, config) if envelope else None
-    x0 = None
-    if objective == "electrical":
-        x0 = solve(problem, bounds, o, "lost-energy", views=views).x
-    result = solve(problem, bounds, o, objective, electrical=ElectricalObjective.from_config(config)
-                   if objective == "electrical" else None, x0=x0, views=views)
+    electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
+    if envelope:  # inside the check's limits, what the joints execute too, at every servo step
+        x0 = solve_checked(problem, bounds, o, config, "lost-energy").x if objective == "electrical" else None
+        result = solve_checked(problem, bounds, o, config, objective, electrical=electrical, x0=x0)
+    else:
+        x0 = solve(problem, bounds, o, "lost-energy").x if objective == "electrical" else None
+        result = solve(problem, bounds, o, objective, electrical=electrical, x0=x0)
     assert result.success, result.status
     power = electrical_power_of(config, result.torques, result.trajectory.qd)
     solver = {"status": result.status, "lost_energy_total": float(result.lost_energy.sum()),

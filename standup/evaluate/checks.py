@@ -30,7 +30,7 @@ CHECK_DESCRIPTIONS = {
     "torque_speed": "the exact motion's torque and speed inside the motors' torque-speed line "
                     "(`[electrical]`: |tau| / stall + |qd| / no-load <= 1 at every judged time)",
     "servo": "the motion NAO's joints execute when the route is their command (the Eq. 2 motor model of "
-             "`[motor]` driven by that exact motion, `servo_step_s`), judged every `cycle_s`, over the route and "
+             "`[motor]` driven by that exact motion), judged at every `servo_step_s` step, over the route and "
              "while the joints settle after it (`servo_settle_time_constants`), by the effort, zmp and "
              "torque_speed checks: a route faster than the servos follow cannot pass on its own samples",
 }
@@ -165,17 +165,17 @@ def exact_motion(route: Route, model, config: Config, between_samples: bool = Tr
 def servo_motion(route: Route, model, config: Config) -> ExactMotion:
     """The motion the joints execute with the route as their command: its ``commanded_angles`` (the exact
     motion through the samples, the last sample held) on ``servo_setup``'s grid drive each joint's Eq. 2
-    motor model (``[motor]``, ramping between grid times, from rest at the first sample); judged every
-    ``cycle_s`` over the route and ``servo_settle_time_constants`` slowest time constants after it, while
-    the joints settle."""
-    motors, t, per_cycle = servo_setup(route.duration_s, config)
+    motor model (``[motor]``, ramping between grid times, from rest at the first sample); judged at every
+    step of that grid, over the route and ``servo_settle_time_constants`` slowest time constants after it,
+    while the joints settle (judged only every ``cycle_s``, a motion pushed to a limit, as the optimum's
+    is, can pass it between two judged times)."""
+    motors, t, _ = servo_setup(route.duration_s, config)
     t = route.t[0] + t
     command = commanded_angles(route.t, route.q, t)
     q, v, a = np.empty_like(command), np.empty_like(command), np.empty_like(command)
     for j, motor in enumerate(motors):
         q[:, j], v[:, j], a[:, j] = ramped_response(motor, t[1] - t[0], command[:, j])
-    keep = slice(0, None, per_cycle)
-    return motion_at(route, model, t[keep], q[keep], v[keep], a[keep])
+    return motion_at(route, model, t, q, v, a)
 
 
 def servo_check(route: Route, model, config: Config) -> CheckResult:

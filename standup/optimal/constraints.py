@@ -48,16 +48,23 @@ def problem_bounds(model, config: Config) -> Bounds:
                   envelope.stall_torque_nm, envelope.no_load_speed_rad_s, keep)
 
 
+def sample_violations(traj: Trajectory, tau, zmp_x, bounds: Bounds) -> dict[str, np.ndarray]:
+    """Violation of each constraint at every sample ((N,) each, the worst joint; <= 0 inside): position
+    (rad), velocity (rad/s), torque (N m), ZMP (m), torque-speed usage (1)."""
+    return {
+        "position_rad": np.maximum(bounds.lower - traj.q, traj.q - bounds.upper).max(axis=1),
+        "velocity_rad_s": (np.abs(traj.qd) - bounds.velocity).max(axis=1),
+        "torque_nm": (np.abs(tau) - bounds.effort).max(axis=1),
+        "zmp_m": np.maximum(bounds.zmp_lo - zmp_x, zmp_x - bounds.zmp_hi),
+        "torque_speed_usage": (np.abs(tau) / bounds.stall_torque_nm + np.abs(traj.qd) / bounds.no_load_speed_rad_s
+                               - bounds.usage_max).max(axis=1),
+    }
+
+
 def constraint_violation(traj: Trajectory, tau, zmp_x, bounds: Bounds) -> dict[str, float]:
     """Largest violation (>= 0) of each constraint over the samples: position (rad), velocity (rad/s),
-    torque (N m), ZMP (m)."""
-    pos = np.maximum(bounds.lower - traj.q, traj.q - bounds.upper).max()
-    vel = (np.abs(traj.qd) - bounds.velocity).max()
-    eff = (np.abs(tau) - bounds.effort).max()
-    zmp = np.maximum(bounds.zmp_lo - zmp_x, zmp_x - bounds.zmp_hi).max()
-    usage = (np.abs(tau) / bounds.stall_torque_nm + np.abs(traj.qd) / bounds.no_load_speed_rad_s - bounds.usage_max).max()
-    return {k: float(max(v, 0.0)) for k, v in (("position_rad", pos), ("velocity_rad_s", vel), ("torque_nm", eff),
-                                                ("zmp_m", zmp), ("torque_speed_usage", usage))}
+    torque (N m), ZMP (m), torque-speed usage (1)."""
+    return {k: float(max(v.max(), 0.0)) for k, v in sample_violations(traj, tau, zmp_x, bounds).items()}
 
 
 
@@ -81,7 +88,8 @@ CONSTRAINTS = (
     ("judged", "the effort, zmp and torque_speed rows also on the motion standup check judges of the route (the "
                "not-a-knot cubic through its samples)", "standup/optimal/views.py judged_problem, [checks] cycle_s"),
     ("servo", "the effort, zmp and torque_speed rows also on the motion the joints execute with the route as "
-              "their command (standup check's servo check)",
+              "their command (standup check's servo check): every cycle_s, and every servo step where a solve "
+              "left the limits (solve_checked)",
      "the Eq. 2 motor model ([motor]) on a [checks] servo_step_s grid, standup/optimal/views.py"),
 )
 

@@ -11,10 +11,15 @@ from scipy import sparse
 from standup.config.sections import Config, Optimal
 from standup.io.exceptions import InputError
 from standup.model.route import Route
-from standup.optimal.constraints import Bounds, constraint_violation, problem_bounds
+from standup.optimal.constraints import (
+    Bounds,
+    constraint_violation,
+    problem_bounds,
+    sample_violations,
+)
 from standup.optimal.objectives import ElectricalObjective, electrical_power_of
 from standup.optimal.problem import StandUpProblem, Trajectory
-from standup.optimal.views import check_views
+from standup.optimal.views import check_views, executed_maps, executed_problem
 
 
 @dataclass
@@ -166,6 +171,50 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
         violation=violation, x=x_opt, problem=problem, bounds=bounds)
 
 
+#: Most solves ``solve_checked`` runs while adding servo steps where the executed motion still leaves a limit.
+MAX_SOLVES = 8
+#: Constraints the servo view carries (the others are the route's own rows).
+SERVO_LIMITS = ("torque_nm", "zmp_m", "torque_speed_usage")
+
+
+def servo_step_violations(result: OptimalResult, fine: StandUpProblem, bounds: Bounds) -> dict[str, np.ndarray]:
+    """The violation of each limit the servo view carries, at every servo step of ``fine``
+    (``executed_problem`` at every step), for ``result``'s x."""
+    tau, wrench = fine.dynamics(result.x)
+    seen = sample_violations(fine.trajectory(result.x), tau, -wrench[:, 1] / wrench[:, 0], bounds)
+    return {k: seen[k] for k in SERVO_LIMITS}
+
+
+def solve_checked(problem: StandUpProblem, bounds: Bounds, section: Optimal, config: Config,
+                  objective: str = "lost-energy", electrical=None, x0=None, log_path: str | Path | None = None,
+                  progress: bool = False) -> OptimalResult:
+    """``solve`` with ``check_views`` whose motion the joints execute stays inside the limits at every servo
+    step (``[checks] servo_step_s``), where ``standup check``'s servo check judges it. The servo view starts
+    with every ``cycle_s``; after each solve the servo steps at which the executed motion still leaves a
+    limit by more than ``[optimal] constraint_tolerance`` join its rows (with the steps beside them), and
+    IPOPT starts again from that optimum, at most ``MAX_SOLVES`` times (rows at every servo step from the
+    start cost NAO's optimum about ten times the solve). ``violation["servo_step_<limit>"]`` gives what is
+    left at every step (0 when the refinement converged)."""
+    maps = executed_maps(problem, config)
+    fine = executed_problem(problem, config, np.arange(len(maps.t)), maps)
+    steps = set(maps.cycle_steps().tolist())
+    for _ in range(MAX_SOLVES):
+        views = check_views(problem, config, sorted(steps), maps)
+        result = solve(problem, bounds, section, objective, electrical, log_path, progress, x0, views)
+        seen = servo_step_violations(result, fine, bounds)
+        bad = np.flatnonzero(np.max([v for v in seen.values()], axis=0) > section.constraint_tolerance)
+        new = {int(i) + d for i in bad for d in (-1, 0, 1) if 0 <= int(i) + d < len(maps.t)} - steps
+        if not new:
+            break
+        steps |= new
+        x0 = result.x
+    result.violation.update({f"servo_step_{k}": float(max(v.max(), 0.0)) for k, v in seen.items()})
+    if new:  # the last solve still left servo steps outside: not an optimum the check passes
+        result.success = False
+        result.status = f"{result.status}; {len(bad)} servo steps outside the limits after {MAX_SOLVES} solves"
+    return result
+
+
 def optimal_route(model, config: Config, duration_s: float | None = None, objective: str | None = None,
                   log_path: str | Path | None = None, progress: bool = False) -> OptimalResult:
     """Solve the optimal Crouch-to-Stand motion of ``duration_s`` (s, default ``[optimal] duration_s``) on
@@ -183,14 +232,12 @@ def optimal_route(model, config: Config, duration_s: float | None = None, object
     intervals = max(2, int(round(duration_s / section.knot_spacing_s)))
     problem = StandUpProblem(model, duration_s, intervals, section.sample_dt_s, section.route_dt_s)
     bounds = problem_bounds(model, config)
-    views = check_views(problem, config)
     x0 = None
     if objective == "electrical":
-        first = solve(problem, bounds, section, "lost-energy", progress=progress, views=views)
-        x0 = first.x
+        x0 = solve_checked(problem, bounds, section, config, "lost-energy", progress=progress).x
     electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
-    result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path, progress=progress,
-                   x0=x0, views=views)
+    result = solve_checked(problem, bounds, section, config, objective, electrical=electrical, x0=x0,
+                           log_path=log_path, progress=progress)
     result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
                                       / problem.duration_s)
     return result

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from standup.config.sections import Config
@@ -15,26 +17,48 @@ from standup.optimal.problem import StandUpProblem
 NEGLIGIBLE = 1e-13
 
 
-def executed_problem(problem: StandUpProblem, config: Config) -> StandUpProblem:
-    """A copy of ``problem`` whose affine maps x -> (q, qd, qdd) give the motion ``standup check``'s servo
-    check judges (``standup.evaluate.checks.servo_motion``), at its times: the not-a-knot cubic through the
-    route's samples (``problem.t_route``), its last sample held, drives each joint's Eq. 2 motor model
-    (``[motor]``) on a ``[checks] servo_step_s`` grid from rest at Crouch, judged every ``cycle_s`` over
-    the route and the settling after it. Its ``dynamics`` are the torques and ground wrench of what the
-    robot executes (the spline and the motor model are linear, so the maps stay affine)."""
+@dataclass
+class ExecutedMaps:
+    """The affine maps x -> (q, qd, qdd) (``lin`` (3, F, 3, nx), ``off`` (3, F, 3)) of the motion the joints
+    execute, at every servo step ``t`` (F,) s, and how many steps make one ``[checks] cycle_s``."""
+
+    t: np.ndarray
+    lin: np.ndarray
+    off: np.ndarray
+    per_cycle: int
+
+    def cycle_steps(self) -> np.ndarray:
+        """Indices of the steps that fall on the cycle grid (every ``cycle_s``)."""
+        return np.arange(0, len(self.t), self.per_cycle)
+
+
+def executed_maps(problem: StandUpProblem, config: Config) -> ExecutedMaps:
+    """The motion ``standup check``'s servo check judges (``standup.evaluate.checks.servo_motion``) as
+    affine maps of x, at every step of its grid: the not-a-knot cubic through the route's samples
+    (``problem.t_route``), its last sample held, drives each joint's Eq. 2 motor model (``[motor]``) on a
+    ``[checks] servo_step_s`` grid from rest at Crouch, over the route and the settling after it (the
+    spline and the motor model are linear, so the maps stay affine)."""
     motors, t, per_cycle = servo_setup(problem.duration_s, config)
     t_route = problem.t_route
     # the commanded angles are linear in the route's samples: (F, M) weights of each sample
     spline = commanded_angles(t_route, np.eye(len(t_route)), t)
-    n = len(t[::per_cycle])
-    lin, off = np.zeros((3, n, 3, problem.nx)), np.zeros((3, n, 3))
+    lin, off = np.zeros((3, len(t), 3, problem.nx)), np.zeros((3, len(t), 3))
     for j, motor in enumerate(motors):
         command = spline @ np.column_stack([problem.route_lin[0, :, j], problem.route_off[0, :, j]])
         for d, values in enumerate(ramped_response(motor, t[1] - t[0], command)):
-            values = values[::per_cycle]
             lin[d, :, j] = np.where(np.abs(values[:, :-1]) < NEGLIGIBLE, 0.0, values[:, :-1])
             off[d, :, j] = values[:, -1]
-    return problem.with_maps(t[::per_cycle], lin, off)
+    return ExecutedMaps(t, lin, off, per_cycle)
+
+
+def executed_problem(problem: StandUpProblem, config: Config, steps=None,
+                     maps: ExecutedMaps | None = None) -> StandUpProblem:
+    """A copy of ``problem`` whose affine maps give what the joints execute (``executed_maps``) at the servo
+    steps ``steps`` (indices; default every ``cycle_s``). Its ``dynamics`` are the torques and ground
+    wrench of what the robot executes there."""
+    maps = executed_maps(problem, config) if maps is None else maps
+    steps = maps.cycle_steps() if steps is None else np.asarray(steps)
+    return problem.with_maps(maps.t[steps], maps.lin[:, steps], maps.off[:, steps])
 
 
 def judged_problem(problem: StandUpProblem, config: Config) -> StandUpProblem:
@@ -51,7 +75,9 @@ def judged_problem(problem: StandUpProblem, config: Config) -> StandUpProblem:
     return problem.with_maps(t, lin, off)
 
 
-def check_views(problem: StandUpProblem, config: Config) -> dict[str, StandUpProblem]:
+def check_views(problem: StandUpProblem, config: Config, servo_steps=None,
+                maps: ExecutedMaps | None = None) -> dict[str, StandUpProblem]:
     """The views ``standup check`` judges besides the solver's own grid: "judged" (the route's cubic) and
-    "servo" (what the joints execute), for ``solve(..., views=)``."""
-    return {"judged": judged_problem(problem, config), "servo": executed_problem(problem, config)}
+    "servo" (what the joints execute, at ``servo_steps``, default every ``cycle_s``), for
+    ``solve(..., views=)``."""
+    return {"judged": judged_problem(problem, config), "servo": executed_problem(problem, config, servo_steps, maps)}
