@@ -319,6 +319,11 @@ def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_l
     assert e_le <= e_el
     assert electrical.electrical_power_w == pytest.approx(p_el, rel=1e-9)
     assert feasible(model, config, t, electrical.trajectory.q, electrical.trajectory.qd, electrical.trajectory.qdd)
+    # what the joints execute of it, at every millisecond (scipy's Eq. 2, Pinocchio): inside the effort limit,
+    # where the optimum constrained every 10 ms only had passed it by 0.1 N m between two cycles
+    tau_exec, _ = _executed_by_scipy(model, config, electrical.route, after_s=0.15, every=1)
+    assert np.all(np.abs(tau_exec) <= model.limits.effort * config.checks.effort_limit_fraction + 1e-9)
+    assert check_route(electrical.route, model, config).passed
 
 
 # ------------------------------------------------------------------------------------ command line
@@ -466,7 +471,7 @@ def test_the_optimum_executed_through_the_servos_stays_inside_the_effort_limit_a
 def test_the_optimum_constrained_every_cycle_only_passes_a_limit_between_two_cycles(model, config):
     """The servo rows every cycle_s alone: the optimiser pushes the executed motion onto a limit at those
     times and past it between them (independently, scipy and Pinocchio at every millisecond), which the
-    servo check, judging every servo step, rejects; solve_checked's refinement leaves nothing there."""
+    servo check, judging every servo step, rejects (solve_checked adds those steps: the test above)."""
     from standup.optimal.solve import solve
     from standup.optimal.views import check_views
 

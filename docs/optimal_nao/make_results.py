@@ -1,7 +1,7 @@
 """Regenerate docs/optimal_nao/: the energy optimum of the bundled NAO (4 s, default configuration),
 with and without the motors' torque-speed envelope, and the stock reconstructions beside it.
 
-    .venv/bin/python docs/optimal_nao/make_results.py     # about a minute; writes results.json, routes
+    .venv/bin/python docs/optimal_nao/make_results.py     # a few minutes; writes results.json, routes
 
 The optimum tables of docs/results/optimum.md are ``markdown_tables(results)``, written there by
 docs/results_block.py; tests/test_readme_results.py checks that the page holds exactly them and that a

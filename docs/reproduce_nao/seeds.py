@@ -4,12 +4,14 @@ moves with the protocol's own randomness. Runs what is missing and writes docs/r
     .venv/bin/python docs/reproduce_nao/seeds.py RUNS_DIR [SEED ...]     (default seeds 1 2 3 4)
 
 Seed 0 is the default run itself (docs/reproduce_nao/metrics.json); each other seed's run goes to
-RUNS_DIR/seed_N (a finished one is reused). Then run docs/results_block.py for the results page.
+RUNS_DIR/seed_N (a finished one is reused when it ran on the same commit with no change to standup/;
+otherwise it runs again from scratch). Then run docs/results_block.py for the results page.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -37,17 +39,29 @@ def seed_row(seed: int, metrics: dict) -> dict:
     }
 
 
-def run_seed(runs_dir: Path, seed: int) -> dict:
-    """metrics.json of the default reproduce with root seed ``seed`` (run unless already finished)."""
+def code_version() -> str:
+    """The checkout's commit, with "+changes" when standup/ differs from it."""
+    def git(*args):
+        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=True).stdout.strip()
+
+    return git("rev-parse", "HEAD") + ("+changes" if git("status", "--porcelain", "--", "standup") else "")
+
+
+def run_seed(runs_dir: Path, seed: int, version: str) -> dict:
+    """metrics.json of the default reproduce with root seed ``seed``: reused when it finished on ``version``
+    (a clean commit), else run again from scratch (its learning runs too: they were made by other code)."""
     out = runs_dir / f"seed_{seed}"
-    metrics = out / "metrics.json"
-    if not metrics.exists():
+    metrics, stamp = out / "metrics.json", out / "code_version.txt"
+    fresh = metrics.exists() and stamp.exists() and stamp.read_text() == version and "+changes" not in version
+    if not fresh:
+        shutil.rmtree(out, ignore_errors=True)
         runs_dir.mkdir(parents=True, exist_ok=True)
         overlay = runs_dir / f"seed_{seed}.toml"
         overlay.write_text(f"[calibration]\nseed = {seed}\n")
         print(f"seed {seed}: standup reproduce --out {out}", flush=True)
         subprocess.run([str(ROOT / ".venv" / "bin" / "standup"), "reproduce", "--out", str(out), "--config",
-                        str(overlay), "--force"], check=True)
+                        str(overlay)], check=True)
+        stamp.write_text(version)
     return json.loads(metrics.read_text())
 
 
@@ -58,7 +72,8 @@ def main(argv: list[str]) -> int:
     runs_dir = Path(argv[0])
     seeds = [int(s) for s in argv[1:]] or [1, 2, 3, 4]
     rows = [seed_row(0, json.loads((HERE / "metrics.json").read_text()))]
-    rows += [seed_row(s, run_seed(runs_dir, s)) for s in seeds if s != 0]
+    version = code_version()
+    rows += [seed_row(s, run_seed(runs_dir, s, version)) for s in seeds if s != 0]
     SEEDS_JSON.write_text(json.dumps({"definition": "the default standup reproduce under root seeds "
                                       "([calibration] seed); seed 0 is docs/reproduce_nao/metrics.json",
                                       "rows": rows}, indent=2) + "\n")

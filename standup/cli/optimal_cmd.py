@@ -88,7 +88,8 @@ def run(args) -> int:
         summary = summarize(result, model, stock_tau, config=config, urdf=str(model.urdf_path))
         atomic_write_json(stage / "summary.json", summary)
         if not result.success:
-            raise CheckFailed(f"IPOPT did not converge ({result.status}); see {out / 'ipopt.log'}; no route written")
+            raise CheckFailed(f"no optimum passing the checks ({result.status}); see {out / 'ipopt.log'} (the last "
+                              f"solve); no route written")
         write_route_csv(stage / "route.csv", result.route)
         plot(stage / "optimal.png", result, stock, stock_tau)
     le, st = summary["lost_energy"], summary["stock_lost_energy"]

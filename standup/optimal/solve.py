@@ -177,12 +177,21 @@ MAX_SOLVES = 8
 SERVO_LIMITS = ("torque_nm", "zmp_m", "torque_speed_usage")
 
 
-def servo_step_violations(result: OptimalResult, fine: StandUpProblem, bounds: Bounds) -> dict[str, np.ndarray]:
-    """The violation of each limit the servo view carries, at every servo step of ``fine``
-    (``executed_problem`` at every step), for ``result``'s x."""
-    tau, wrench = fine.dynamics(result.x)
-    seen = sample_violations(fine.trajectory(result.x), tau, -wrench[:, 1] / wrench[:, 0], bounds)
+def servo_step_violations(x, fine: StandUpProblem, bounds: Bounds) -> dict[str, np.ndarray]:
+    """The violation of each limit the servo view carries, at every servo step of ``fine`` (the executed
+    motion at every step), for the decision vector ``x``; a step whose foot carries no load (fz <= 0)
+    has no ZMP and counts as an infinite ZMP violation."""
+    tau, wrench = fine.dynamics(x)
+    fz = wrench[:, 0]
+    zmp_x = np.where(fz > 0, -wrench[:, 1] / np.where(fz > 0, fz, 1.0), np.nan)
+    seen = sample_violations(fine.trajectory(x), tau, zmp_x, bounds)
+    seen["zmp_m"] = np.where(fz > 0, seen["zmp_m"], np.inf)
     return {k: seen[k] for k in SERVO_LIMITS}
+
+
+def refined_steps(steps: set[int], bad: np.ndarray, count: int) -> set[int]:
+    """The servo steps (indices < ``count``) of ``bad`` and the steps beside them that ``steps`` lacks."""
+    return {int(i) + d for i in bad for d in (-1, 0, 1) if 0 <= int(i) + d < count} - steps
 
 
 def solve_checked(problem: StandUpProblem, bounds: Bounds, section: Optimal, config: Config,
@@ -192,26 +201,29 @@ def solve_checked(problem: StandUpProblem, bounds: Bounds, section: Optimal, con
     step (``[checks] servo_step_s``), where ``standup check``'s servo check judges it. The servo view starts
     with every ``cycle_s``; after each solve the servo steps at which the executed motion still leaves a
     limit by more than ``[optimal] constraint_tolerance`` join its rows (with the steps beside them), and
-    IPOPT starts again from that optimum, at most ``MAX_SOLVES`` times (rows at every servo step from the
-    start cost NAO's optimum about ten times the solve). ``violation["servo_step_<limit>"]`` gives what is
-    left at every step (0 when the refinement converged)."""
+    IPOPT starts again from that optimum, at most ``MAX_SOLVES`` solves (rows at every servo step from
+    the start would make every solve far longer). ``violation["servo_step_<limit>"]`` gives what is left
+    at every step; when any is left (after ``MAX_SOLVES`` solves, or at steps already constrained, where
+    IPOPT stopped at its acceptable level), the result is marked unsuccessful."""
     maps = executed_maps(problem, config)
-    fine = executed_problem(problem, config, np.arange(len(maps.t)), maps)
+    fine = problem.with_maps(maps.t, maps.lin, maps.off)  # every step, no copy of the maps
     steps = set(maps.cycle_steps().tolist())
-    for _ in range(MAX_SOLVES):
+    for solves in range(1, MAX_SOLVES + 1):
         views = check_views(problem, config, sorted(steps), maps)
-        result = solve(problem, bounds, section, objective, electrical, log_path, progress, x0, views)
-        seen = servo_step_violations(result, fine, bounds)
-        bad = np.flatnonzero(np.max([v for v in seen.values()], axis=0) > section.constraint_tolerance)
-        new = {int(i) + d for i in bad for d in (-1, 0, 1) if 0 <= int(i) + d < len(maps.t)} - steps
+        result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path,
+                       progress=progress, x0=x0, views=views)
+        seen = servo_step_violations(result.x, fine, bounds)
+        bad = np.flatnonzero(np.max(list(seen.values()), axis=0) > section.constraint_tolerance)
+        new = refined_steps(steps, bad, len(maps.t))
         if not new:
             break
         steps |= new
         x0 = result.x
     result.violation.update({f"servo_step_{k}": float(max(v.max(), 0.0)) for k, v in seen.items()})
-    if new:  # the last solve still left servo steps outside: not an optimum the check passes
+    if bad.size:  # not an optimum the servo check passes
         result.success = False
-        result.status = f"{result.status}; {len(bad)} servo steps outside the limits after {MAX_SOLVES} solves"
+        result.status = (f"{result.status}; after {solves} solves the executed motion still leaves the limits at "
+                         f"{bad.size} servo steps")
     return result
 
 

@@ -24,7 +24,8 @@ def local_cores() -> int:
 
 
 class Deferred:
-    """A result computed when it is first asked for, with the interface of a pending one: ``result()``."""
+    """A result fetched (or computed) at the first ``result()`` and then kept: a pending job's
+    ``get``, or a computation run in this process when asked for."""
 
     def __init__(self, compute: Callable[[], Any]):
         self._compute, self._value, self._done = compute, None, False
@@ -92,8 +93,8 @@ def _call(fn: Callable, args: tuple):
 
 
 class ProcessPoolBackend:
-    """Runs jobs in ``workers`` spawned local processes, started once and kept until ``close`` (every
-    stage that uses this backend shares them); ``prepare()`` runs once in each worker as it starts
+    """Runs jobs in ``workers`` spawned local processes, started once and kept until ``finish`` (or
+    ``close``; see ``running``: every stage that uses this backend shares them); ``prepare()`` runs once in each worker as it starts
     (e.g. to load compiled code). A stage's payload travels pickled with its jobs and is unpickled
     once per worker."""
 
@@ -235,7 +236,11 @@ def running(engine):
     except BaseException:
         engine.close()
         raise
-    engine.finish()
+    try:
+        engine.finish()
+    except BaseException:  # e.g. Ctrl-C while the workers end: stop them at once
+        engine.close()
+        raise
 
 
 def _check_reachable(address: str, timeout_s: float = 5.0) -> None:

@@ -108,14 +108,14 @@ def prepare_learning_worker() -> None:
 
 def open_backend(backend: str = "local", workers: int | None = None, address: str | None = None):
     """A backend for learning runs, its local workers prepared by ``prepare_learning_worker``; pass it as
-    ``engine`` to several stages to share one worker pool (the caller closes it)."""
+    ``engine`` to several stages to share one worker pool (the caller ends it, ``backends.running``)."""
     return make_backend(backend, workers, address, prepare=prepare_learning_worker)
 
 
 @contextlib.contextmanager
 def borrowed_or_opened(engine, backend: str, workers: int | None, address: str | None):
-    """``engine`` when the caller passed one (the caller closes it), else a backend opened here (before
-    anything is written: a bad address writes nothing) and closed on leaving."""
+    """``engine`` when the caller passed one (the caller ends it), else a backend opened here (before
+    anything is written: a bad address writes nothing) and ended on leaving (``backends.running``)."""
     if engine is not None:
         yield engine
         return
