@@ -147,9 +147,10 @@ def test_the_recorded_servo_torque_is_the_one_the_implicit_step_applied(limit_nm
 
 
 def test_the_motor_response_the_servos_track_is_eq2_held_over_each_servo_period():
+    from scipy.interpolate import CubicSpline
     from scipy.signal import cont2discrete, dlsim
 
-    from standup.contact.run import commands_at, motor_response
+    from standup.contact.run import motor_response
     from standup.model.route import Route
 
     config = load_config()
@@ -158,7 +159,7 @@ def test_the_motor_response_the_servos_track_is_eq2_held_over_each_servo_period(
     response = motor_response(route, config)
     period = config.simulate.servo_period_s
     assert np.allclose(np.diff(response.t), period) and response.t[-1] == pytest.approx(route.duration_s)
-    commands = commands_at(route, response.t)
+    commands = CubicSpline(route.t, route.q, bc_type="not-a-knot")(response.t)  # inside the route: nothing held
     for k, joint in enumerate(("ankle", "knee", "hip")):
         w, zeta = getattr(config.motor, joint).omega_s, getattr(config.motor, joint).zeta
         a = np.array([[0.0, 1.0], [-1 / w**2, -2 * zeta / w]])  # G(s) = 1 / (w^2 s^2 + 2 w zeta s + 1)

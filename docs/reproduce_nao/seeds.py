@@ -4,7 +4,7 @@ moves with the protocol's own randomness. Runs what is missing and writes docs/r
     .venv/bin/python docs/reproduce_nao/seeds.py RUNS_DIR [SEED ...]     (default seeds 1 2 3 4)
 
 Seed 0 is the default run itself (docs/reproduce_nao/metrics.json); each other seed's run goes to
-RUNS_DIR/seed_N (a finished one is reused when it ran on the same commit with no change to standup/;
+RUNS_DIR/seed_N (a finished one is reused when it ran on the same commit with no change to standup/ or urdf/;
 otherwise it runs again from scratch). Then run docs/results_block.py for the results page.
 """
 
@@ -40,11 +40,12 @@ def seed_row(seed: int, metrics: dict) -> dict:
 
 
 def code_version() -> str:
-    """The checkout's commit, with "+changes" when standup/ differs from it."""
+    """The checkout's commit, with "+changes" when standup/ or urdf/ (what a run depends on) differs from it."""
     def git(*args):
-        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=True).stdout.strip()
+        run = subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=True)
+        return run.stdout.strip()
 
-    return git("rev-parse", "HEAD") + ("+changes" if git("status", "--porcelain", "--", "standup") else "")
+    return git("rev-parse", "HEAD") + ("+changes" if git("status", "--porcelain", "--", "standup", "urdf") else "")
 
 
 def run_seed(runs_dir: Path, seed: int, version: str) -> dict:

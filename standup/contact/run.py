@@ -71,22 +71,15 @@ def check_simulate_config(config: Config) -> None:
             raise InputError("config", f"'simulate.{key}' must be a whole multiple of {base} s")
 
 
-def commands_at(route: Route, t) -> np.ndarray:
-    """The route's commanded angles (rad) at times ``t`` (s): the not-a-knot cubic spline through
-    its samples (``differentiate.spline_derivatives``, the project's definition of the motion a
-    route asks for; NAO's ALMotion.angleInterpolation, which plays our routes, interpolates its
-    keys smoothly too), the last sample held after the end."""
-    return commanded_angles(route.t, route.q, t)
-
-
 def motor_response(route: Route, config: Config) -> Route:
     """What the Eq. 2 motor model (``[motor]``) makes of ``route`` when the servos play it: from rest
-    at its first sample, the command ``commands_at`` held over each servo period
+    at its first sample, the route's ``commanded_angles`` held over each servo period
     (``[simulate] servo_period_s``), the model's exact step; its angles every servo period over the
     route's duration. The reference the MuJoCo servos track, computed without MuJoCo."""
     period = float(config.simulate.servo_period_s)
     t = np.arange(int(np.floor(route.duration_s / period + 1e-9)) + 1) * period
-    q, _, _ = MotorModel.from_config(config, period).respond(commands_at(route, t)[:-1], angle0=route.q[0])
+    commands = commanded_angles(route.t, route.q, t)[:-1]
+    q, _, _ = MotorModel.from_config(config, period).respond(commands, angle0=route.q[0])
     return Route(t, q)
 
 
@@ -114,7 +107,7 @@ def simulate_route(model, route: Route, config: Config) -> SimulationRecord:
         mujoco.mj_step(mj, data, substeps)
     n = int(np.ceil((route.duration_s + sim.settle_s) / period - 1e-9)) + 1
     t = np.arange(n) * period
-    command = commands_at(route, t)
+    command = commanded_angles(route.t, route.q, t)
     com_cmd_z = np.array([model.com(c)[1] for c in command])
     rec = {k: np.full((n, 3), np.nan) for k in ("base", "base_vel", "q", "qd", "tau", "q_ref", "limit")}
     rec.update({k: np.full(n, np.nan) for k in ("normal_force", "cop_x", "heel_z", "toe_z", "tangential_force")})

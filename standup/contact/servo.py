@@ -3,7 +3,7 @@
 Each servo period (``[simulate] servo_period_s``, several physics steps ``timestep_s``):
 
 1. the commanded angle (the route's not-a-knot cubic through its 10 ms samples,
-   ``contact.run.commands_at``, held over a servo period, ``servo_period_s``) drives the joint's identified second-order motor model
+   ``differentiate.commanded_angles``, held over a servo period, ``servo_period_s``) drives the joint's identified second-order motor model
    (``standup.model.motor``, the paper's Eq. 2 with ``[motor]`` constants), whose state is the
    reference angle q_ref and speed qd_ref: what the robot's joint would do if it tracked perfectly;
 2. a PD servo tracks that reference, tau = kp (q_ref - q) + kd (qd_ref - qd), with kp = M_jj w^2

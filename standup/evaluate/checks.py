@@ -120,9 +120,10 @@ class ExactMotion:
     """The motion a route asks the robot to execute, at the times it is judged.
 
     ``t`` (M,) s: every sample time, plus the robot's cycle grid (``[checks] cycle_s``) inside
-    steps longer than a cycle (``servo_motion``: every servo step); ``row`` (M,) the data row at or before each time; ``q``, ``v``, ``a``
-    (M, 3) rad, rad/s, rad/s^2 of the not-a-knot cubic spline through the samples
-    (``standup.evaluate.differentiate.spline_derivatives``, no smoothing); ``tau`` (M, 3) N m the RNEA
+    steps longer than a cycle (``servo_motion``: every servo step); ``row`` (M,) the data row at or
+    before each time; ``q``, ``v``, ``a`` (M, 3) rad, rad/s, rad/s^2 of the not-a-knot cubic spline
+    through the samples (``standup.evaluate.differentiate.spline_derivatives``, no smoothing; for
+    ``servo_motion``, of what the joints execute); ``tau`` (M, 3) N m the RNEA
     torques and ``wrench`` (M, 6) the ground wrench (N, N m) of that motion."""
 
     t: np.ndarray

@@ -65,8 +65,9 @@ def spline_derivatives(t, q, t_eval=None):
 
 def commanded_angles(t, q, t_eval) -> np.ndarray:
     """The angles (rad) a route of samples ``(t, q)`` commands at times ``t_eval`` (s): its not-a-knot cubic
-    (``spline_derivatives``) inside the route, the first and last sample held outside it (the robot stays
-    where the route starts and ends). Linear in ``q``: with ``q`` an identity it gives each sample's weight."""
+    (``spline_derivatives``, the project's definition of the motion a route asks for; NAO's
+    ALMotion.angleInterpolation, which plays our routes, interpolates its keys smoothly too) inside the
+    route, the first and last sample held outside it (the robot stays where the route starts and ends). Linear in ``q``: with ``q`` an identity it gives each sample's weight."""
     t_eval = np.asarray(t_eval, float)
     return spline_derivatives(t, q, np.clip(t_eval, t[0], t[-1]))[0]
 

@@ -110,7 +110,7 @@ def resample_route(route: Route, start: np.ndarray, goal: np.ndarray, duration_s
     q = np.column_stack([np.convolve(q[:, j], kernel, mode="valid") for j in range(q.shape[1])])
     w_start = fade_weight(t, 0.0, fade_s)[:, None]
     w_end = fade_weight(t, duration_s - fade_s, fade_s)[:, None]
-    q = q + (1.0 - w_start) * (start - q[0])  # the smoothing's offset at t = 0: about what the route moves in its first smoothing_s
+    q = q + (1.0 - w_start) * (start - q[0])  # the smoothing's offset at t = 0 (~ the route's first smoothing_s)
     q = (1.0 - w_end) * q + w_end * goal
     if bounds is not None:
         q = np.clip(q, bounds[0], bounds[1])

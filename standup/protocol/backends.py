@@ -93,9 +93,9 @@ def _call(fn: Callable, args: tuple):
 
 
 class ProcessPoolBackend:
-    """Runs jobs in ``workers`` spawned local processes, started once and kept until ``finish`` (or
-    ``close``; see ``running``: every stage that uses this backend shares them); ``prepare()`` runs once in each worker as it starts
-    (e.g. to load compiled code). A stage's payload travels pickled with its jobs and is unpickled
+    """Runs jobs in ``workers`` spawned local processes, started once and kept until ``finish`` or
+    ``close`` (see ``running``; every stage that uses this backend shares them); ``prepare()`` runs once
+    in each worker as it starts (e.g. to load compiled code). A stage's payload travels pickled with its jobs and is unpickled
     once per worker."""
 
     name = "local"
