@@ -7,7 +7,7 @@ import pytest
 
 from standup.cli import main
 from standup.config.load import load_config
-from standup.evaluate.energy import evaluate_motion, motion_from_route
+from standup.evaluate.energy import as_commanded, evaluate_motion, motion_from_route
 from standup.evaluate.routines import stock_routine
 from standup.model.route import Route, write_route_csv
 from standup.model.sagittal import SagittalModel
@@ -32,8 +32,8 @@ def cubic_stand_up(model, duration_s=4.0, dt_s=0.01) -> Route:
 
 @pytest.fixture(scope="module")
 def log_csv(tmp_path_factory, model):
-    """A log of a cubic stand-up with currents 1.2 x the motor model's."""
-    config = load_config()
+    """A log of a cubic stand-up with currents 1.2 x the motor model's (of that motion, the route read as it is)."""
+    config = as_commanded(load_config())
     route = cubic_stand_up(model)
     ev = evaluate_motion(model, motion_from_route(route, config), config)
     path = tmp_path_factory.mktemp("log") / "log.csv"
@@ -53,6 +53,7 @@ def test_evaluate_writes_metrics_report_and_figures_and_a_route_equals_itself(tm
         assert m["saving_pct"]["joints"]["knee"][key] == pytest.approx(0.0, abs=1e-9)
     assert {"x_mean_m", "x_std_m", "z_mean_m"} <= set(m["routine"]["com"])
     assert "min_margin_m" in m["routine"]["zmp"]
+    assert m["routine"]["differentiation"]["method"] == "executed"  # by default, what the joints execute
     assert "Table 1" in (out / "report.md").read_text()
     for f in FIGS:
         assert (out / f).read_bytes()[:4] == b"\x89PNG"
@@ -68,7 +69,10 @@ def test_evaluate_against_a_log_baseline_uses_its_measured_current(tmp_path, mod
     path, ev = log_csv
     route_csv = write_route_csv(tmp_path / "r.csv", cubic_stand_up(model))
     out = tmp_path / "out"
-    assert main(["evaluate", str(route_csv), "--baseline", str(path), "--out", str(out)]) == 0
+    commanded = tmp_path / "commanded.toml"  # the route read as the motion: the log's motion
+    commanded.write_text('[evaluation]\nroute_motion = "commanded"\n')
+    assert main(["evaluate", str(route_csv), "--baseline", str(path), "--config", str(commanded),
+                 "--out", str(out)]) == 0
     m = json.loads((out / "metrics.json").read_text())
     assert m["baseline"]["current_source"] == "measured"
     # the route is differentiated exactly, the measured log smoothly

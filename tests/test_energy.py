@@ -5,6 +5,7 @@ import pytest
 from scipy.integrate import quad
 
 from standup.evaluate.energy import (
+    as_commanded,
     compare_metrics,
     evaluate_motion,
     motion_from_route,
@@ -19,6 +20,12 @@ from standup.nao.log_motion import motion_from_log
 from standup.nao.sensor_log import SensorLog, read_sensor_log, write_sensor_log_csv
 
 JOINTS = ("ankle", "knee", "hip")
+
+
+@pytest.fixture(scope="module")
+def commanded(config):
+    """The configuration with routes read as the motion (``[evaluation] route_motion = "commanded"``)."""
+    return as_commanded(config)
 
 
 def test_constant_torque_with_sinusoidal_speed_gives_the_closed_forms():
@@ -65,7 +72,7 @@ def test_a_still_robot_spends_no_mechanical_power_and_loses_its_gravity_torque_s
         assert m["joints"][j]["electrical_power_w"] == pytest.approx(e.voltage_v * expect_i[k], rel=1e-9)
 
 
-def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, config):
+def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, commanded):
     """Ankle and knee held at Stand, the hip swings: the trunk is a pendulum on a fixed axis, so
     tau = J a + m g x_c (x_c the trunk CoM's horizontal lever from the hip), independent of RNEA."""
     q0 = model.posture("stand")
@@ -73,6 +80,7 @@ def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, confi
     t = np.arange(0, 4.0 + 1e-9, 0.01)
     q = np.tile(q0, (len(t), 1))
     q[:, 2] = q0[2] + amp * np.sin(big_w * t)
+    config = commanded
     ev = evaluate_motion(model, motion_from_route(Route(t, q), config, "swing"), config)
     mass, lever, inertia = model.link_inertia(3)
     rx, rz = lever[0], lever[2]
@@ -108,12 +116,13 @@ def test_hip_swinging_sinusoidally_matches_the_pendulum_closed_form(model, confi
     assert hip[0] == pytest.approx(model.joint_positions(q[200])[2][0])  # the hip axis did not move
 
 
-def test_a_recorded_log_and_the_same_cubic_motion_as_a_route_give_the_same_metrics(tmp_path, model, config):
+def test_a_recorded_log_and_the_same_cubic_motion_as_a_route_give_the_same_metrics(tmp_path, model, commanded):
     # a cubic is differentiated exactly both ways: by the route's spline and by the log's order-3 fits
     start, goal = model.posture("crouch"), model.posture("stand")
     t = np.round(np.arange(0.0, 4.005, 0.01), 12)
     u = t / 4.0
     route = Route(t, start + (3 * u**2 - 2 * u**3)[:, None] * (goal - start))
+    config = commanded  # the route read as the motion the log recorded
     from_route = evaluate_motion(model, motion_from_route(route, config, "route"), config)
     log = SensorLog.from_planar(model, route.t, route.q, current=from_route.current)
     path = write_sensor_log_csv(tmp_path / "log.csv", log)
@@ -155,19 +164,45 @@ def test_comparison_has_a_saving_for_every_joint_and_total_key(model, config):
     assert isinstance(DCMotorModel.from_config(config).amps_per_joint_nm(), float)
 
 
-def test_a_route_is_differentiated_exactly_not_smoothed(model, config):
+def test_a_route_is_differentiated_exactly_not_smoothed(model, commanded):
     # a 3 Hz hip vibration: a 0.25 s smoothing window (3/4 of a period) would average most of it away;
     # the route's exact derivatives keep its amplitude A w and A w^2 (closed form)
     t = np.round(np.arange(0.0, 2.0 + 0.005, 0.01), 12)
     amp, w = 0.02, 2 * np.pi * 3.0
     q = np.tile(model.posture("stand"), (len(t), 1))
     q[:, 2] += amp * np.sin(w * t)
-    motion = motion_from_route(Route(t, q), config, "vibration")
+    motion = motion_from_route(Route(t, q), commanded, "vibration")
     inner = slice(10, -10)  # away from the spline's free ends
     np.testing.assert_allclose(motion.v[inner, 2], amp * w * np.cos(w * t[inner]), atol=2e-3 * amp * w)
     np.testing.assert_allclose(motion.a[inner, 2], -amp * w**2 * np.sin(w * t[inner]), atol=2e-2 * amp * w**2)
-    ev = evaluate_motion(model, motion, config)
+    ev = evaluate_motion(model, motion, commanded)
     assert ev.metrics["differentiation"]["method"] == "spline" and ev.metrics["differentiation"]["window_s"] is None
+
+
+def test_a_route_is_evaluated_by_default_as_the_motion_the_joints_execute(model, config):
+    """Independent: scipy's lsim of each joint's Eq. 2 transfer function driven by scipy's cubic through the
+    route (tests/eq2_reference.py, on a 1 ms grid) and Pinocchio's RNEA of that motion, integrated by hand."""
+    import pinocchio as pin
+    from eq2_reference import eq2_response
+
+    assert config.evaluation.route_motion == "executed"
+    route = stock_routine(model, 2.0, 0.01)
+    ev = evaluate_motion(model, motion_from_route(route, config, "stock"), config)
+    assert ev.metrics["differentiation"]["method"] == "executed" and ev.metrics["differentiation"]["window_s"] is None
+    fine = np.round(np.arange(0.0, 2.0 + 5e-4, 1e-3), 12)
+    q, qd, qdd = (x[::10] for x in eq2_response(config, route, fine))
+    np.testing.assert_allclose(ev.motion.t, fine[::10], atol=1e-12)
+    np.testing.assert_allclose(ev.motion.q, q, atol=1e-9)
+    np.testing.assert_allclose(ev.motion.v, qd, atol=1e-7)
+    np.testing.assert_allclose(ev.motion.a, qdd, atol=1e-5)
+    # the joints follow late: the executed motion is not the route (knee tens of mrad behind mid-motion)
+    assert np.abs(ev.motion.q - route.q).max() > 0.01
+    data = model.model.createData()
+    tau = np.array([pin.rnea(model.model, data, *x).copy() for x in zip(q, qd, qdd)])
+    np.testing.assert_allclose(ev.tau, tau, atol=1e-6)
+    lost = np.trapezoid(tau**2, fine[::10], axis=0) / 2.0
+    for k, j in enumerate(JOINTS):
+        assert ev.metrics["joints"][j]["lost_energy"] == pytest.approx(lost[k], rel=1e-6)
 
 
 def test_a_log_names_its_smoothing_window(model, config):

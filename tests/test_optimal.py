@@ -18,7 +18,7 @@ from standup.evaluate.energy import evaluate_motion, motion_from_route
 from standup.evaluate.routines import stock_routine
 from standup.evaluate.saving_share import saving_fraction
 from standup.model.bounds import position_bounds
-from standup.model.route import read_route_csv, write_route_csv
+from standup.model.route import Route, read_route_csv, write_route_csv
 from standup.model.sagittal import SagittalModel
 from standup.optimal.constraints import problem_bounds
 from standup.optimal.problem import StandUpProblem
@@ -77,6 +77,31 @@ def feasible(model, config, t, q, qd, qdd, tol=1e-7):
                 and np.all(np.abs(qd) <= bounds.velocity + tol) and np.all(np.abs(chord) <= bounds.velocity + tol)
                 and np.all(np.abs(tau) <= bounds.effort + tol)
                 and np.all(zmp >= bounds.zmp_lo - tol) and np.all(zmp <= bounds.zmp_hi + tol)
+                and np.all(motor_usage(config, tau, qd) <= 1 - config.optimal.headroom + tol))
+
+
+def executed(config, route, t):
+    """(q, qd, qdd) at the 10 ms times ``t`` (s) of what the joints execute with ``route`` as their command: scipy's
+    Eq. 2 (``eq2_reference.eq2_response``) on a 1 ms grid, every tenth sample."""
+    fine = np.arange(int(round(t[-1] / 1e-3)) + 1) * 1e-3
+    out = tuple(x[::10] for x in eq2_response(config, route, fine))
+    assert np.allclose(fine[::10], t, atol=1e-12)
+    return out
+
+
+def executed_lost_energy(model, config, route, t) -> float:
+    """Eq. 8 of what the joints execute with ``route`` as their command, on the 10 ms times ``t`` (s)."""
+    return lost_energy(t, exact_motion(model, t, *executed(config, route, t))[0])
+
+
+def executed_feasible(model, config, route, t) -> bool:
+    """The dynamic limits (effort, ZMP, torque-speed line) on what the joints execute (the servo rows), every 10 ms."""
+    bounds = problem_bounds(model, config)
+    q, qd, qdd = executed(config, route, t)
+    tau, zmp = exact_motion(model, t, q, qd, qdd)
+    tol = 1e-8
+    return bool(np.all(np.abs(tau) <= bounds.effort + tol) and np.all(zmp >= bounds.zmp_lo - tol)
+                and np.all(zmp <= bounds.zmp_hi + tol)
                 and np.all(motor_usage(config, tau, qd) <= 1 - config.optimal.headroom + tol))
 
 
@@ -170,9 +195,10 @@ def test_optimum_passes_standup_check(model, config, solved):
 @pytest.mark.slow
 def test_the_motor_envelope_binds_the_optimum(model, config, solved):
     # the unconstrained optimum rose at the knee's no-load speed under load (usage 1.12 at efficiency 1);
-    # with the envelope as a path constraint its fastest samples sit on the line
-    traj = solved.trajectory
-    usage = motor_usage(config, solved.torques, traj.qd)
+    # with the envelope as a path constraint its fastest samples sit on the line (those of the route's own
+    # motion: the joints execute it a little later and slower)
+    traj = solved.problem.trajectory(solved.x)
+    usage = motor_usage(config, exact_motion(model, traj.t, traj.q, traj.qd, traj.qdd)[0], traj.qd)
     assert usage.max() == pytest.approx(1 - config.optimal.headroom, abs=1e-6)
 
 
@@ -182,6 +208,9 @@ def test_optimum_costs_less_than_the_stock_routine(model, config, solved):
     traj = solved.trajectory
     tau, _ = exact_motion(model, traj.t, traj.q, traj.qd, traj.qdd)
     assert solved.objective_value == pytest.approx(lost_energy(traj.t, tau), rel=1e-9)
+    # ... and those samples are what the joints execute with the route as their command (scipy's Eq. 2), so the
+    # solver's cost is standup evaluate's of its route
+    assert solved.objective_value == pytest.approx(executed_lost_energy(model, config, solved.route, traj.t), rel=1e-7)
     stock = stock_routine(model, 4.0, 0.01)
     ev = {name: evaluate_motion(model, motion_from_route(r, config, name), config).metrics["total"]["lost_energy"]
           for name, r in (("stock", stock), ("optimal", solved.route))}
@@ -190,12 +219,15 @@ def test_optimum_costs_less_than_the_stock_routine(model, config, solved):
 
 @pytest.mark.slow
 def test_random_feasible_perturbations_of_the_optimum_cost_more(model, config, solved):
-    """Perturb, re-check feasibility (halving a perturbation until it is feasible), compare Eq. 8.
-    The optimum rides its velocity and torque limits while it rises, so a random change of the whole
-    motion usually breaks one; half the trials move only a window of the motion."""
+    """Perturb, re-check feasibility (halving a perturbation until it is feasible), compare Eq. 8 of what the
+    joints execute with each candidate's route as their command (scipy's Eq. 2 and Pinocchio, the optimum's
+    own cost). The optimum rides its velocity and torque limits while it rises, so a random change of the
+    whole motion usually breaks one; half the trials move only a window of the motion."""
     problem, x0 = solved.problem, solved.x
-    base = solved.objective_value
     t, T = problem.t, problem.duration_s
+    assert np.allclose(problem.t_route, t)  # the route's samples are the quintic's on this grid
+    base = executed_lost_energy(model, config, solved.route, t)
+    assert base == pytest.approx(solved.objective_value, rel=1e-7)
     rng = np.random.default_rng(7)
     h = T / problem.intervals
     support_start = (problem.free - 5) * h  # control point i's B-spline covers [(i - 5) h, (i + 1) h]
@@ -218,13 +250,13 @@ def test_random_feasible_perturbations_of_the_optimum_cost_more(model, config, s
         scale = 1.0
         for _ in range(10):
             q, qd, qdd = candidate(scale)
-            if feasible(model, config, t, q, qd, qdd, tol=1e-8):
+            route = Route(t, q)
+            if feasible(model, config, t, q, qd, qdd, tol=1e-8) and executed_feasible(model, config, route, t):
                 break
             scale /= 2
         else:
             continue
-        tau, _ = exact_motion(model, t, q, qd, qdd)
-        costs.append((trial, scale, lost_energy(t, tau)))
+        costs.append((trial, scale, executed_lost_energy(model, config, route, t)))
     assert len(costs) >= 8, costs
     for trial, scale, cost in costs:
         assert cost >= base * (1 - 1e-9), (trial, scale, cost, base)
@@ -264,7 +296,9 @@ def test_a_refined_time_grid_changes_the_cost_by_about_one_percent(model):
     """The default grid (25 ms knots, 10 ms samples) against one twice as fine. (The test's coarse
     50 ms knots are 1-2 % off: the optimum rises at the knee's velocity limit, see docs/optimum.md.)
     The servo check's constraints (judged at the grid's samples) put the two 1.0 % apart (measured
-    1.02 %), so the bound is 1.5 %."""
+    1.02 %), so the bound is 1.5 %. Both costs are judged on the motion the joints execute, by scipy's
+    Eq. 2 (tests/eq2_reference.py) on a 1 ms grid and an independent Eq. 8."""
+
     default = load_config()
     refined = with_optimal(default, knot_spacing_s=default["optimal"]["knot_spacing_s"] / 2,
                            sample_dt_s=default["optimal"]["sample_dt_s"] / 2)
@@ -272,12 +306,11 @@ def test_a_refined_time_grid_changes_the_cost_by_about_one_percent(model):
     assert all(r.success for r in results)
     own = [r.objective_value for r in results]
     assert abs(own[0] - own[1]) / own[1] < 0.015
-    # both judged on the same 2.5 ms grid by an independent Eq. 8
-    t = np.linspace(0, 4.0, 1601)
+    # both judged on the same 1 ms grid by an independent Eq. 8 of what the joints execute
+    t = np.linspace(0, 4.0, 4001)
     costs = []
     for res in results:
-        tr = res.problem.trajectory(res.x, t)
-        tau, _ = exact_motion(model, t, tr.q, tr.qd, tr.qdd)
+        tau, _ = exact_motion(model, t, *eq2_response(default, res.route, t))
         costs.append(lost_energy(t, tau))
     assert abs(costs[0] - costs[1]) / costs[1] < 0.015
 
@@ -308,17 +341,17 @@ def test_electrical_optimum_draws_less_power_and_the_lost_energy_optimum_loses_l
         power = volts * motor.joint_current(tau, qd).sum(axis=1)
         return float(np.trapezoid(power, t) / (t[-1] - t[0])), lost_energy(t, tau)
 
-    t = solved.problem.t
-    p_el, e_el = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(electrical.trajectory))
-    p_le, e_le = judged(t, *(lambda tr: (tr.q, tr.qd, tr.qdd))(solved.trajectory))
-    from standup.optimal.problem import stock_trajectory
-
-    st = stock_trajectory(model, t, 4.0)
-    p_st, _ = judged(t, st.q, st.qd, st.qdd)
+    # all three judged alike: what the joints execute with each route as their command (scipy's Eq. 2)
+    t = electrical.trajectory.t
+    p_el, e_el = judged(t, *executed(config, electrical.route, t))
+    p_le, e_le = judged(t, *executed(config, solved.route, t))
+    p_st, _ = judged(t, *executed(config, stock_routine(model, 4.0, 0.01), t))
     assert p_el <= p_le < p_st
     assert e_le <= e_el
-    assert electrical.electrical_power_w == pytest.approx(p_el, rel=1e-9)
-    assert feasible(model, config, t, electrical.trajectory.q, electrical.trajectory.qd, electrical.trajectory.qdd)
+    assert electrical.electrical_power_w == pytest.approx(p_el, rel=1e-7)
+    own = electrical.problem.trajectory(electrical.x)  # the route's own motion, where the position and speed rows bind
+    assert feasible(model, config, own.t, own.q, own.qd, own.qdd)
+    assert executed_feasible(model, config, electrical.route, t)
     # what the joints execute of it, at every millisecond (scipy's Eq. 2, Pinocchio): inside the effort limit,
     # where the optimum constrained every 10 ms only had passed it by 0.1 N m between two cycles
     tau_exec, _ = _executed_by_scipy(model, config, electrical.route, after_s=0.15, every=1)

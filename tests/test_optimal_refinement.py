@@ -41,7 +41,8 @@ def _run(monkeypatch, violated_per_solve):
     monkeypatch.setattr(solve_module, "solve", fake_solve)
     monkeypatch.setattr(solve_module, "servo_step_violations", fake_violations)
     section = SimpleNamespace(constraint_tolerance=1e-8)
-    result = solve_module.solve_checked(_FakeProblem(), None, section, None)
+    config = SimpleNamespace(evaluation=SimpleNamespace(route_motion="commanded"))  # no executed cost view
+    result = solve_module.solve_checked(_FakeProblem(), None, section, config)
     return result, rows, calls
 
 

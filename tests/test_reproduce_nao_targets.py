@@ -9,8 +9,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from eq2_reference import eq2_response
 
 from standup.config.load import load_config
+from standup.model.route import Route
 from standup.model.sagittal import bundled_urdf
 from standup.protocol.grid import PARAMETERS
 
@@ -45,6 +47,9 @@ def test_at_least_nine_in_ten_best_of_n_runs_stood_counted_from_the_run_list():
 def test_the_sent_routine_keeps_its_com_x_mean_within_6_mm_recomputed_with_pinocchio():
     data = np.genfromtxt(RUN / "route_4s.csv", delimiter=",", names=True)
     t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
+    # what the joints execute with it as their command (scipy's Eq. 2 on a 1 ms grid), as evaluate reads it
+    fine = np.arange(int(round(t[-1] / 1e-3)) + 1) * 1e-3
+    q = eq2_response(load_config(RUN / "config.toml"), Route(t, q), fine)[0][::10]
     model = pin.buildModelFromUrdf(str(bundled_urdf()), pin.JointModelFreeFlyer())  # the foot a body too
     pdata = model.createData()
     foot_at_origin = np.array([0, 0, 0, 0, 0, 0, 1.0])

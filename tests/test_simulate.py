@@ -102,14 +102,22 @@ def test_optimal_routine_stands_in_mujoco_within_its_motors_envelope(nao, config
     diffs = _energy_diffs(result.agreement)
     cop = result.agreement["cop_vs_zmp"]["rms_diff_route_m"]
     if max(abs(d) for d in diffs.values()) >= TOLERANCE_PCT or cop >= COP_TOLERANCE_M:  # the spec, not met
-        lag = _lag_diffs(result.agreement)
-        # measured, not assumed: the Eq. 2 joint lag alone (our own model, no MuJoCo) costs the optimum
-        # most of the difference, so MuJoCo cannot agree with evaluate of the route as commanded
-        assert lag["lost_energy"] > TOLERANCE_PCT
-        pytest.xfail(f"the optimum, played as a command through NAO's lagging joints (Eq. 2), is no longer "
-                     f"optimal: the lag alone costs Eq. 6 {lag['mean_abs_power_w']:+.1f} %, Eq. 8 "
-                     f"{lag['lost_energy']:+.1f} % in our model; MuJoCo: Eq. 6 {diffs['mean_abs_power_w']:+.1f} %, "
-                     f"Eq. 8 {diffs['lost_energy']:+.1f} %, CoP {cop * 1000:.1f} mm rms")
+        # measured, not assumed: evaluate reads the route as executed (Eq. 2), and what MuJoCo leaves is our
+        # model of that executed motion, not the lag: at the optimum's abrupt start the free foot rocks on the
+        # soft contact (its pitch acceleration, which the welded foot of evaluate cannot have), while the knee
+        # servo runs into its torque limit at speed
+        mujoco_vs_ours = result.agreement["motor_lag"]["mujoco_vs_motor_response_pct"]
+        assert max(abs(mujoco_vs_ours[k]) for k in ("mean_abs_power_w", "lost_energy")) > TOLERANCE_PCT
+        record = result.record
+        saturated = float(np.mean(np.abs(record.tau[:, 1]) >= record.limit[:, 1] - 1e-6))  # knee at its limit
+        pitch = result.agreement["cop_vs_zmp"]["max_abs_foot_pitch_acceleration_rad_s2"]
+        assert pitch > 10.0  # rad/s^2: the learned routine's foot stays below 1
+        pytest.xfail(f"the optimum of the executed motion rides the motors' torque-speed line in its first half "
+                     f"second; MuJoCo's knee servo saturates there ({saturated:.1%} of the periods) and its foot rocks ({pitch:.0f} rad/s^2): "
+                     f"MuJoCo against our model of the same executed motion Eq. 6 "
+                     f"{mujoco_vs_ours['mean_abs_power_w']:+.1f} %, Eq. 8 {mujoco_vs_ours['lost_energy']:+.1f} %; "
+                     f"against evaluate Eq. 6 {diffs['mean_abs_power_w']:+.1f} %, Eq. 8 {diffs['lost_energy']:+.1f} %, "
+                     f"CoP {cop * 1000:.1f} mm rms")
 
 
 @pytest.mark.slow

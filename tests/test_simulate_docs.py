@@ -49,18 +49,22 @@ def test_simulate_page_findings_are_the_result_files():
     side = "within" if max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"])) <= 5 else "beyond"
     assert (f"differs from `evaluate`'s by {e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by "
             f"{e['lost_energy']['diff_pct']:+.1f} %, {side} the 5 % target") in page
-    assert f"accounts for {lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8" in page
-    assert f"within {abs(lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that" in page
+    assert f"changes Eq. 8 by {lag['total']['lost_energy']['diff_pct']:+.1f} %" in page
+    assert f"within {abs(lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of our model's executed" in page
     assert f"within {cop['rms_diff_route_m'] * 1000:.1f} mm rms" in page
     assert f"(at most {cop['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {cop['max_abs_diff_route_at_s']:.2f} s)" in page
     assert f"{cop['max_abs_diff_simulated_motion_m'] * 1000:.3f} mm of our ZMP" in page
     assert (f"is up to {lag['zmp_max_abs_diff_m'] * 1000:.1f} mm from the route's, at t = "
             f"{lag['zmp_max_abs_diff_at_s']:.2f} s") in page
     optimal = _summary("optimal")
-    e, lag = optimal["agreement"]["energy"]["total"], optimal["agreement"]["motor_lag"]["total"]
+    e, lag = optimal["agreement"]["energy"]["total"], optimal["agreement"]["motor_lag"]
     assert (f"`optimal` (the energy optimum within the motors' torque-speed envelope) {optimal['verdict']}, at Eq. 6 "
             f"{e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {e['lost_energy']['diff_pct']:+.1f} %") in page
-    assert f"puts it at Eq. 6 {lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {lag['lost_energy']['diff_pct']:+.1f} %" in page
+    assert f"differ by {lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8" in page
+    mj = lag["mujoco_vs_motor_response_pct"]
+    assert (f"same executed motion differ by Eq. 6 {mj['mean_abs_power_w']:+.1f} % and Eq. 8 "
+            f"{mj['lost_energy']:+.1f} %") in page
+    assert f"({optimal['servo']['saturated_share']['knee'] * 100:.1f} % of the servo periods" in page
     config = load_config()  # the joints' lag 2 zeta w (Eq. 2's low-frequency delay), from [motor]
     lags_ms = [2e3 * getattr(config.motor, j).zeta * getattr(config.motor, j).omega_s for j in ("ankle", "knee", "hip")]
     assert f"lag of {min(lags_ms):.0f}-{max(lags_ms):.0f} ms" in page

@@ -13,7 +13,7 @@ from standup.io.files import atomic_write_json, atomic_write_text, csv_text, sta
 from standup.model.joints import JOINTS
 from standup.model.route import write_route_csv
 from standup.model.sagittal import SagittalModel
-from standup.optimal.problem import stock_trajectory
+from standup.optimal.problem import Trajectory, stock_trajectory
 from standup.optimal.solve import optimal_route
 from standup.optimal.summary import summarize
 
@@ -71,6 +71,18 @@ def plot(path, result, stock, stock_tau) -> None:
     atomic_write_bytes(path, buf.getvalue())
 
 
+def stock_as_costed(model, config, t) -> Trajectory:
+    """The stock minimum-jerk routine on the optimum's grid ``t`` (s) as the optimum's cost sees motion: executed
+    through the joints' Eq. 2 models (``[evaluation] route_motion = "executed"``) or its exact commanded motion."""
+    if config.evaluation.route_motion != "executed":
+        return stock_trajectory(model, t, t[-1])
+    from standup.evaluate.executed import executed_motion
+    from standup.evaluate.routines import stock_routine
+
+    route = stock_routine(model, float(t[-1]), config.evaluation.dt_s)
+    return Trajectory(t, *executed_motion(route.t, route.q, t, config))
+
+
 def run(args) -> int:
     config = load_config(args.config)
     check_option("--duration", args.duration, "optimal.duration_s")
@@ -83,7 +95,7 @@ def run(args) -> int:
         result = optimal_route(model, config, duration_s=args.duration, objective=args.objective,
                                log_path=stage / "ipopt.log", progress=True)
         atomic_write_text(stage / "convergence.csv", convergence_csv(result.iterations))
-        stock = stock_trajectory(model, result.trajectory.t, result.trajectory.t[-1])
+        stock = stock_as_costed(model, config, result.trajectory.t)
         stock_tau = np.array([model.rnea(q, v, a) for q, v, a in zip(stock.q, stock.qd, stock.qdd)])
         summary = summarize(result, model, stock_tau, config=config, urdf=str(model.urdf_path))
         atomic_write_json(stage / "summary.json", summary)

@@ -349,6 +349,8 @@ class Evaluation(Section):
         doc='s, Savitzky-Golay window (25 samples at 10 ms): suppresses ~2 mrad encoder noise, leaves a 4 s stand-up...')
     smoothing_order: int = setting('1', range='[1, 7]',
         doc='polynomial order of the Savitzky-Golay fit (exact for cubic motion within a window)')
+    route_motion: str = setting(choices=('executed', 'commanded'),
+        doc='what a route file is evaluated as: the motion the joints execute with it as their command (Eq. 2), or the route itself')
     power_std_of: str = setting(choices=('abs', 'signed'), doc="Eq. 7's deviation of |tau w| (abs) or of signed tau w (signed)")
     fig5_postures: int = setting('1', range='[2, 30]', doc='Stick figures per routine in Fig. 5, evenly spaced in time')
 

@@ -9,6 +9,7 @@ from standup.contact.moving_foot import moving_foot_rnea
 from standup.contact.run import motor_response
 from standup.evaluate.energy import (
     JOINTS,
+    as_commanded,
     evaluate_motion,
     motion_from_route,
     power_metrics,
@@ -70,20 +71,22 @@ def agreement(model, record, route: Route, config: Config, evaluation=None) -> d
     * cop_vs_zmp: MuJoCo's centre of pressure against our ZMP of the simulated motion
       (``simulated_motion_dynamics``, whole run; ``..._foot_fixed_m`` with ``SagittalModel.zmp``, the
       foot held still, and the largest pitch acceleration of the foot that it leaves out),
-      against the ZMP ``standup evaluate`` computes for the route and for the route's
-      motor-model response (over the route, their grids interpolated to the servo samples);
+      against the ZMP ``standup evaluate`` computes for the route (by ``[evaluation] route_motion``: by
+      default of the motion the joints execute) and for the route's motor-model response (over the
+      route, their grids interpolated to the servo samples);
     * energy: Eqs. 6-8 (``power_metrics``) over the route's duration of MuJoCo's joint torques
       like for like with ``standup evaluate``'s metrics of the route (``evaluation``: an
       ``energy.Evaluation`` of it, computed here when None): the torque the drives pass to the
       links, the actuator torque less the rotors' own J qdd (``evaluate``'s rigid-body model has
       no rotors; ``energy_with_rotor`` gives the same with it);
     * motor_lag: ``standup evaluate`` of the motion the Eq. 2 motor model makes of the route
-      (``contact.run.motor_response``, our model alone, no MuJoCo) against ``evaluate`` of the
-      route: how much of the energy difference NAO's joint lag alone explains, the route being a
-      command that the joints follow late; and the same for the ZMP (``zmp_*``: the ZMP of the
-      motor-model response against the route's, at the servo samples of the route): how far the
-      centre of pressure of any execution through NAO's lagging joints, on a rigid floor too, is
-      from the route's ZMP.
+      (``contact.run.motor_response``, the command held over each servo period as MuJoCo's servos
+      hold it; our model alone, no MuJoCo) against the route read as the motion (``route``,
+      ``route_motion = "commanded"``; ``evaluate`` gives ``standup evaluate``'s own reading beside
+      them): how much NAO's joint lag alone changes, the route being a command that the joints
+      follow late; and the same for the ZMP (``zmp_*``: the ZMP of the motor-model response
+      against the route's, at the servo samples of the route): how far the centre of pressure of
+      any execution through NAO's lagging joints, on a rigid floor too, is from the route's ZMP.
     """
     ev = evaluation or evaluate_motion(model, motion_from_route(route, config, "route"), config)
     t, q, qd, qdd, tau = record.t, record.q, record.qd, record.qdd, record.tau
@@ -116,16 +119,19 @@ def agreement(model, record, route: Route, config: Config, evaluation=None) -> d
     total, joints = _energy_block(with_rotor, ours)
     energy_with_rotor = {"window_s": window, "torque": "actuator torque (rotor inertia included)",
                          "total": total, "joints": joints}
-    lagged_ev = evaluate_motion(model, motion_from_route(motor_response(route, config), config, "motor response"),
-                                config)
-    lagged = lagged_ev.metrics
+    commanded = as_commanded(config)  # both read as they are: the route as a motion, its response as one
+    lagged_ev = evaluate_motion(model, motion_from_route(motor_response(route, config), commanded, "motor response"),
+                                commanded)
+    route_ev = evaluate_motion(model, motion_from_route(route, commanded, "route"), commanded)
+    lagged, as_route = lagged_ev.metrics, route_ev.metrics
     zmp_lag = np.interp(t[in_route], lagged_ev.motion.t, lagged_ev.zmp)
     d_cop_lag = np.abs(cop_route[both] - zmp_lag[both])
-    d_zmp_lag = np.abs(zmp_lag - zmp_eval)
-    motor_lag = {"what": "standup evaluate of the route's Eq. 2 motor-model response against evaluate of the "
-                         "route (no MuJoCo): the joints' lag alone",
-                 "total": {k: {"motor_response": lagged["total"][k], "evaluate": ours["total"][k],
-                               "diff_pct": _rel_pct(lagged["total"][k], ours["total"][k])} for k in ENERGY_KEYS},
+    d_zmp_lag = np.abs(zmp_lag - np.interp(t[in_route], route_ev.motion.t, route_ev.zmp))
+    motor_lag = {"what": "standup evaluate of the route's Eq. 2 motor-model response (held over each servo period) "
+                         "against the route read as the motion (route_motion = \"commanded\"), no MuJoCo: the "
+                         "joints' lag alone",
+                 "total": {k: {"motor_response": lagged["total"][k], "route": as_route["total"][k],
+                               "evaluate": ours["total"][k], "diff_pct": _rel_pct(lagged["total"][k], as_route["total"][k])} for k in ENERGY_KEYS},
                  "mujoco_vs_motor_response_pct": {k: _rel_pct(link["total"][k], lagged["total"][k])
                                                   for k in ENERGY_KEYS},
                  "zmp_max_abs_diff_m": float(d_zmp_lag.max()),

@@ -45,15 +45,38 @@ ROUTE_DIFFERENTIATION = {"method": "spline", "window_s": None,
                                        "spline_derivatives), evaluated on the evaluation grid; no smoothing"}
 
 
+#: ``differentiation`` of a route file's evaluation as executed (``[evaluation] route_motion = "executed"``).
+EXECUTED_DIFFERENTIATION = {"method": "executed", "window_s": None,
+                            "definition": "the Eq. 2 motor model ([motor]) driven by the not-a-knot cubic through the "
+                                          "route's samples from rest at its first sample, stepped exactly at [checks] "
+                                          "servo_step_s (standup.evaluate.executed.executed_motion): the motion NAO's "
+                                          "joints execute with the route as their command; its exact state, no smoothing"}
+
+
+def as_commanded(config: Config) -> Config:
+    """``config`` with ``[evaluation] route_motion = "commanded"``: for a route that already is a motion (a motor
+    model's response, a preview of what a route asks for), read as it is."""
+    import dataclasses
+
+    return dataclasses.replace(config, evaluation=dataclasses.replace(config.evaluation, route_motion="commanded"))
+
+
 def motion_from_route(route: Route, config: Config, label: str = "route") -> Motion:
-    """A route on the evaluation grid with its exact derivatives: the not-a-knot cubic spline through
-    its samples (``differentiate.spline_derivatives``), evaluated on the grid (its own samples when
-    it is already on it). Nothing is smoothed: a route file is what the robot is asked to do."""
+    """A route on the evaluation grid, by ``[evaluation] route_motion``: "executed" (default), the motion
+    the joints execute with the route as their command (``executed.executed_motion``: the Eq. 2 motor
+    model, the robot's lag included); "commanded", the route itself with its exact derivatives (the
+    not-a-knot cubic spline through its samples, ``differentiate.spline_derivatives``). Either way,
+    nothing is smoothed: a route file is what the robot is asked to do."""
     ev = config.evaluation
     notes = []
     t = differentiate.uniform_grid(route.duration_s, ev.dt_s)
     if len(t) < 3:
         raise InputError(label, f"too short to evaluate ({len(t)} samples at {ev.dt_s} s)")
+    if ev.route_motion == "executed":
+        from standup.evaluate.executed import executed_motion
+
+        q, v, a = executed_motion(route.t - route.t[0], route.q, t, config)
+        return Motion(t, q, v, a, None, label, notes, dict(EXECUTED_DIFFERENTIATION))
     on_grid = len(t) == len(route.t) and np.allclose(route.t - route.t[0], t, rtol=0, atol=1e-9)
     q, v, a = differentiate.spline_derivatives(route.t - route.t[0], route.q, route.t - route.t[0] if on_grid else t)
     if not on_grid:
@@ -143,11 +166,12 @@ class Evaluation:
 def evaluate_motion(model, motion: Motion, config: Config) -> Evaluation:
     """Torques, power, CoM, ZMP and current of a motion, and its metrics (the keys of docs/formats.md).
 
-    A route or a sensor log becomes a ``Motion`` on a uniform grid (``[evaluation] dt_s``), with
-    positions, velocities and accelerations from ``standup.evaluate.differentiate``: exact for a route file (the
-    not-a-knot cubic through its samples, ``spline_derivatives``: the motion the robot is asked to
-    execute), Savitzky-Golay (``[evaluation] smoothing_window_s``) only for a measured sensor log,
-    whose encoder noise would otherwise swamp the accelerations. Each evaluation names its method and
+    A route or a sensor log becomes a ``Motion`` on a uniform grid (``[evaluation] dt_s``): a route file
+    (``motion_from_route``) by default as the motion the joints execute with it as their command (the Eq. 2
+    motor model's exact state, ``executed.executed_motion``), or with ``route_motion = "commanded"`` as the
+    not-a-knot cubic through its samples with its exact derivatives (``differentiate.spline_derivatives``);
+    a measured sensor log with Savitzky-Golay derivatives (``[evaluation] smoothing_window_s``), whose
+    encoder noise would otherwise swamp the accelerations. Each evaluation names its method and
     window (``differentiation`` in metrics.json). Torques
     are ``SagittalModel.rnea``; CoM ``SagittalModel.com``; ZMP ``SagittalModel.zmp``. Time integrals
     use the trapezoid rule over the samples, and "over T" means divided by the duration T:

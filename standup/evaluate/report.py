@@ -240,6 +240,8 @@ def paper_table1_per_motor(a: dict, b: dict, paper: dict, la: str = "learned", l
 def differentiation_text(m: dict) -> str:
     """How a routine's velocities and accelerations were obtained (its metrics' ``differentiation``)."""
     d = m.get("differentiation") or {}
+    if d.get("method") == "executed":
+        return "executed: the Eq. 2 motor model's exact response to the route as the joints' command"
     if d.get("method") == "spline":
         return "exact (the not-a-knot cubic spline through its samples)"
     if d.get("method") == "savitzky-golay":

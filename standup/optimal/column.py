@@ -16,6 +16,8 @@ _SOLVED: dict[str, Route] = {}
 def _cache_key(model, config: Config, duration_s: float) -> str:
     parts = {"urdf": str(model.urdf_path), "duration_s": duration_s, "optimal": config.optimal.as_dict(),
              "checks": config.checks.as_dict(), "electrical": config.electrical.as_dict(),  # the motors' torque-speed line
+             "motor": config.motor.as_dict(),  # the executed motion the cost integrates, and its grid:
+             "evaluation": {k: config.evaluation.as_dict()[k] for k in ("route_motion", "dt_s")},
              "torso": config.sim.torso_pitch if config.sim is not None else None}
     return json.dumps(parts, sort_keys=True, default=str)
 

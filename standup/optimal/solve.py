@@ -9,8 +9,10 @@ import numpy as np
 from scipy import sparse
 
 from standup.config.sections import Config, Optimal
+from standup.evaluate.differentiate import uniform_grid
 from standup.io.exceptions import InputError
 from standup.model.route import Route
+from standup.model.servo_response import fine_step
 from standup.optimal.constraints import (
     Bounds,
     constraint_violation,
@@ -19,7 +21,12 @@ from standup.optimal.constraints import (
 )
 from standup.optimal.objectives import ElectricalObjective, electrical_power_of
 from standup.optimal.problem import StandUpProblem, Trajectory
-from standup.optimal.views import check_views, executed_maps, executed_problem
+from standup.optimal.views import (
+    ExecutedMaps,
+    check_views,
+    executed_maps,
+    executed_problem,
+)
 
 
 @dataclass
@@ -41,6 +48,7 @@ class OptimalResult:
     problem: StandUpProblem | None = None
     bounds: Bounds | None = None
     electrical_power_w: float | None = None  # mean electrical input power (W), DC motor model, on the grid
+    cost_problem: StandUpProblem | None = None  # the view whose motion the cost integrates (None: problem's)
 
 
 def dynamic_rows(bounds: Bounds, qd, tau, fz, ty) -> tuple[list, list, list]:
@@ -106,13 +114,15 @@ def ipopt_options(section: Optimal, objective: str, log_path: str | Path | None,
 
 def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: str = "lost-energy",
           electrical=None, log_path: str | Path | None = None, progress: bool = False, x0=None,
-          views: dict[str, StandUpProblem] | None = None) -> OptimalResult:
+          views: dict[str, StandUpProblem] | None = None, cost_view: StandUpProblem | None = None) -> OptimalResult:
     """Minimise Eq. 8 (or electrical energy) subject to the limits and the ZMP, with IPOPT (casadi ``nlpsol``).
 
     ``electrical``: an ``ElectricalObjective``, needed for ``objective="electrical"``. ``views``: name ->
     another view of the same motion (``standup.optimal.views``: what ``standup check`` judges of the route,
     what the servos execute), whose torques, ZMP and torque-speed use must stay inside the same limits;
-    their violations are reported as ``<name>_<limit>``.
+    their violations are reported as ``<name>_<limit>``. ``cost_view``: the view whose motion the cost
+    integrates (``executed_cost_view``: what the joints execute), default ``problem``'s own; the result's
+    trajectory, torques, ZMP and lost energy are that motion's.
     """
     import casadi as ca
     from tqdm import tqdm
@@ -130,9 +140,15 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     mats = [[to_casadi(problem.linear_map(d, j)) for j in range(3)] for d in range(3)]
     q = [mats[0][j] @ x + problem.off[0, :, j] for j in range(3)]
     qd = [mats[1][j] @ x + problem.off[1, :, j] for j in range(3)]
-    cost = objective_cost(problem, objective, x, tau, qd, electrical)
-    g, lbg, ubg = constraint_rows(problem, bounds, x, q, qd, tau, fz, ty)
     view_dynamics = []  # keeps each view's callback alive while the solver runs
+    if cost_view is None:
+        cost = objective_cost(problem, objective, x, tau, qd, electrical)
+    else:
+        view_dynamics.append(dynamics_function(cost_view, on_eval=lambda: bar.update(1)))
+        y_c, n_c = view_dynamics[-1](x), cost_view.n
+        qd_c = [to_casadi(cost_view.linear_map(1, j)) @ x + cost_view.off[1, :, j] for j in range(3)]
+        cost = objective_cost(cost_view, objective, x, ca.reshape(y_c[: 3 * n_c], 3, n_c).T, qd_c, electrical)
+    g, lbg, ubg = constraint_rows(problem, bounds, x, q, qd, tau, fz, ty)
     for view in (views or {}).values():
         view_dynamics.append(dynamics_function(view, on_eval=lambda: bar.update(1)))
         y_v, n_v = view_dynamics[-1](x), view.n
@@ -160,21 +176,42 @@ def solve(problem: StandUpProblem, bounds: Bounds, section: Optimal, objective: 
     tau_opt, wrench = problem.dynamics(x_opt)
     zmp_x = -wrench[:, 1] / wrench[:, 0]
     violation = constraint_violation(traj, tau_opt, zmp_x, bounds)
+    if cost_view is not None:  # report the motion the cost integrates
+        traj = cost_view.trajectory(x_opt)
+        tau_opt, wrench = cost_view.dynamics(x_opt)
+        zmp_x = -wrench[:, 1] / wrench[:, 0]
     for name, view in (views or {}).items():
         tau_v, wrench_v = view.dynamics(x_opt)
         seen = constraint_violation(view.trajectory(x_opt), tau_v, -wrench_v[:, 1] / wrench_v[:, 0], bounds)
         violation.update({f"{name}_{k}": v for k, v in seen.items() if k not in ("position_rad", "velocity_rad_s")})
     return OptimalResult(
         route=problem.route(x_opt), trajectory=traj, torques=tau_opt, zmp_x=zmp_x,
-        lost_energy=problem.lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
+        lost_energy=(cost_view or problem).lost_energy(tau_opt), objective=objective, objective_value=float(sol["f"]),
         status=str(stats.get("return_status")), success=bool(stats.get("success")), iterations=iterations,
-        violation=violation, x=x_opt, problem=problem, bounds=bounds)
+        violation=violation, x=x_opt, problem=problem, bounds=bounds, cost_problem=cost_view)
 
 
 #: Most solves ``solve_checked`` runs while adding servo steps where the executed motion still leaves a limit.
 MAX_SOLVES = 8
 #: Constraints the servo view carries (the others are the route's own rows).
 SERVO_LIMITS = ("torque_nm", "zmp_m", "torque_speed_usage")
+
+
+def executed_cost_view(problem: StandUpProblem, config: Config, maps: ExecutedMaps) -> StandUpProblem:
+    """The view whose motion ``standup evaluate`` measures of a route file with ``[evaluation] route_motion =
+    "executed"``: what the joints execute (``maps``), at the evaluation grid's times over the route's
+    duration (``[evaluation] dt_s``, each a servo step), with the trapezoid rule's weights."""
+    t = uniform_grid(problem.duration_s, config.evaluation.dt_s)
+    step = fine_step(float(t[1] - t[0]), config.checks.servo_step_s)[0]  # what standup evaluate steps at
+    steps = np.rint(t / maps.t[1]).astype(int)
+    if abs(step - maps.t[1]) > 1e-12 or np.max(np.abs(maps.t[np.minimum(steps, len(maps.t) - 1)] - t)) > 1e-9:
+        raise InputError("evaluation.dt_s", f"the evaluation grid ({t[1] - t[0]:.6g} s, servo steps of {step:.6g} s) "
+                                            f"is not on the servo check's grid of {maps.t[1]:.6g} s steps ([checks] "
+                                            "cycle_s, servo_step_s): the optimum could not minimise what evaluate "
+                                            "measures")
+    view = problem.with_maps(t, maps.lin[:, steps], maps.off[:, steps])
+    view.weights = np.diff(t, prepend=t[0]) / 2 + np.diff(t, append=t[-1]) / 2  # trapezoid rule
+    return view
 
 
 def servo_step_violations(x, fine: StandUpProblem, bounds: Bounds) -> dict[str, np.ndarray]:
@@ -207,11 +244,12 @@ def solve_checked(problem: StandUpProblem, bounds: Bounds, section: Optimal, con
     IPOPT stopped at its acceptable level), the result is marked unsuccessful."""
     maps = executed_maps(problem, config)
     fine = problem.with_maps(maps.t, maps.lin, maps.off)  # every step, no copy of the maps
+    cost_view = executed_cost_view(problem, config, maps) if config.evaluation.route_motion == "executed" else None
     steps = set(maps.cycle_steps().tolist())
     for solves in range(1, MAX_SOLVES + 1):
         views = check_views(problem, config, sorted(steps), maps)
         result = solve(problem, bounds, section, objective, electrical=electrical, log_path=log_path,
-                       progress=progress, x0=x0, views=views)
+                       progress=progress, x0=x0, views=views, cost_view=cost_view)
         seen = servo_step_violations(result.x, fine, bounds)
         bad = np.flatnonzero(np.max(list(seen.values()), axis=0) > section.constraint_tolerance)
         new = refined_steps(steps, bad, len(maps.t))
@@ -250,6 +288,7 @@ def optimal_route(model, config: Config, duration_s: float | None = None, object
     electrical = ElectricalObjective.from_config(config) if objective == "electrical" else None
     result = solve_checked(problem, bounds, section, config, objective, electrical=electrical, x0=x0,
                            log_path=log_path, progress=progress)
-    result.electrical_power_w = float(problem.weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
+    weights = (result.cost_problem or problem).weights
+    result.electrical_power_w = float(weights @ electrical_power_of(config, result.torques, result.trajectory.qd)
                                       / problem.duration_s)
     return result

@@ -23,7 +23,8 @@ def route_usage(route: Route, model, config: Config, efficiency: float | None = 
 
 
 def summarize(result: OptimalResult, model, stock_tau, config: Config | None = None, **extra) -> dict:
-    """Plain-data summary of an optimum (SI units), with the stock routine's lost energy on the same grid;
+    """Plain-data summary of an optimum (SI units), with the stock routine's lost energy (``stock_tau``: its
+    torques on the result's grid, of the same motion: executed or commanded);
     with ``config``, also the route's torque-speed usage (as sent, at the configured efficiency and at 1)."""
     problem, traj = result.problem, result.trajectory
 
@@ -47,7 +48,7 @@ def summarize(result: OptimalResult, model, stock_tau, config: Config | None = N
                           "samples, RNEA torque); total = the worst joint"}
         extra["constraints"] = [{"name": n, "constraint": c, "source": src} for n, c, src in CONSTRAINTS]
 
-    stock = problem.lost_energy(stock_tau)
+    stock = (result.cost_problem or problem).lost_energy(stock_tau)
     margin = model.zmp_margin(result.zmp_x)
     return {
         "objective": result.objective,
@@ -65,6 +66,7 @@ def summarize(result: OptimalResult, model, stock_tau, config: Config | None = N
                  "samples": problem.n, "decision_variables": problem.nx, "route_samples": len(result.route)},
         "torso_rule": "the learner's blend: hip = upright_hip(ankle, knee, pitch), pitch linear in the knee's "
                       "progress from Crouch's torso pitch to Stand's",
+        "motion": "executed" if result.cost_problem is not None else "commanded",
         "lost_energy": per_joint(result.lost_energy),
         "stock_lost_energy": per_joint(stock),
         "saving_vs_stock_pct": float(100.0 * (1.0 - result.lost_energy.sum() / stock.sum())),
