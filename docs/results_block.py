@@ -164,7 +164,8 @@ def simulate_findings(_: dict) -> str:
     s, le, op, ow, lf = (_summary(n) for n in SIMULATE_RUNS)
     se, sc = s["agreement"]["energy"]["total"], s["agreement"]["cop_vs_zmp"]
     le_e, le_c, le_lag = le["agreement"]["energy"]["total"], le["agreement"]["cop_vs_zmp"], le["agreement"]["motor_lag"]
-    op_e, op_lag = op["agreement"]["energy"]["total"], op["agreement"]["motor_lag"]["total"]
+    op_e, op_lag = op["agreement"]["energy"]["total"], op["agreement"]["motor_lag"]
+    op_c, op_servo = op["agreement"]["cop_vs_zmp"], op["servo"]
     knee = ow["servo"]["min_torque_limit_nm"]["knee"]
     worst = lambda e: max(abs(e["mean_abs_power_w"]["diff_pct"]), abs(e["lost_energy"]["diff_pct"]))  # noqa: E731
     lag_lo, lag_hi = _motor_lags_ms()
@@ -174,26 +175,34 @@ def simulate_findings(_: dict) -> str:
         "of `evaluate`'s ZMP all along.",
         f"- `learned` (the 4 s routine of `standup reproduce`) {le['verdict']}: Eq. 6 from MuJoCo's joint torques and "
         f"speeds differs from `evaluate`'s by {le_e['mean_abs_power_w']['diff_pct']:+.1f} %, Eq. 8 by "
-        f"{le_e['lost_energy']['diff_pct']:+.1f} %, {_within(worst(le_e), target)}. Of that, NAO's joint lag alone "
-        "(`evaluate` of the route's Eq. 2 motor-model response, our model without MuJoCo) accounts for "
-        f"{le_lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8, and MuJoCo is within "
-        f"{abs(le_lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of that (`agreement.motor_lag`). Its centre "
+        f"{le_e['lost_energy']['diff_pct']:+.1f} %, {_within(worst(le_e), target)}. `evaluate` reads the route as "
+        "the motion NAO's joints execute with it as their command (Eq. 2, `[evaluation] route_motion`); against the "
+        "route read as the motion itself, the joints' lag alone (our model without MuJoCo) changes Eq. 8 by "
+        f"{le_lag['total']['lost_energy']['diff_pct']:+.1f} %, and MuJoCo is within "
+        f"{abs(le_lag['mujoco_vs_motor_response_pct']['lost_energy']):.1f} % of our model's executed motion "
+        "(`agreement.motor_lag`). Its centre "
         f"of pressure stays within {le_c['rms_diff_route_m'] * 1000:.1f} mm rms of `evaluate`'s ZMP (at most "
         f"{le_c['max_abs_diff_route_m'] * 1000:.1f} mm, at t = {le_c['max_abs_diff_route_at_s']:.2f} s), and within "
         f"{le_c['max_abs_diff_simulated_motion_m'] * 1000:.3f} mm of our ZMP of the motion MuJoCo made, the foot's own "
-        "motion on the soft contact included (`agreement.cop_vs_zmp`). The route's first samples already move, so the "
-        "joints start from rest behind it: our ZMP of the route's Eq. 2 motor-model response (our model alone, no "
-        f"MuJoCo) is up to {le_lag['zmp_max_abs_diff_m'] * 1000:.1f} mm from the route's, at t = "
-        f"{le_lag['zmp_max_abs_diff_at_s']:.2f} s (`agreement.motor_lag.zmp_max_abs_diff_m`): a gap to `evaluate`'s "
-        "ZMP that the joints' lag makes on any floor.",
+        "motion on the soft contact included (`agreement.cop_vs_zmp`). The joints' lag moves the ZMP too: our ZMP of "
+        "the route's Eq. 2 motor-model response (our model alone, no MuJoCo) is up to "
+        f"{le_lag['zmp_max_abs_diff_m'] * 1000:.1f} mm from the route's, at t = "
+        f"{le_lag['zmp_max_abs_diff_at_s']:.2f} s (`agreement.motor_lag.zmp_max_abs_diff_m`), a gap on any floor "
+        "that reading the route as executed leaves out of the comparison.",
         f"- `optimal` (the energy optimum within the motors' torque-speed envelope) {op['verdict']}, at Eq. 6 "
         f"{op_e['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 {op_e['lost_energy']['diff_pct']:+.1f} % against "
-        f"`evaluate` ({_within(worst(op_e), target)}): played as a command, it reaches the joints through the motor "
-        f"model's lag of {lag_lo:.0f}-{lag_hi:.0f} ms, and the lagged motion is no longer the optimum: our own model, "
-        f"without MuJoCo, puts it at Eq. 6 {op_lag['mean_abs_power_w']['diff_pct']:+.1f} % and Eq. 8 "
-        f"{op_lag['lost_energy']['diff_pct']:+.1f} % (`agreement.motor_lag`); it rides the torque-speed envelope by "
-        "construction, so MuJoCo's servos also run into the knee's limit (`servo.saturated_share`, "
-        "`min_torque_limit_nm`).",
+        f"`evaluate` ({_within(worst(op_e), target)}). It is the optimum of the motion the joints execute, through "
+        f"the motor model's lag of {lag_lo:.0f}-{lag_hi:.0f} ms (its Eq. 2 response and its route read as the "
+        f"motion differ by {op_lag['total']['lost_energy']['diff_pct']:+.1f} % on Eq. 8, `agreement.motor_lag`), and "
+        "it does nearly all its work in its first half second, on the motors' torque-speed line ([the optimum]"
+        "(optimum.md)). There MuJoCo's servos, which also accelerate the rotors' inertia and correct their tracking "
+        "error, run into the knee's torque limit at its speed "
+        f"({op_servo['saturated_share']['knee'] * 100:.1f} % of the servo periods, "
+        "`servo.saturated_share`) and the foot rocks on the soft contact (pitch acceleration up to "
+        f"{op_c['max_abs_foot_pitch_acceleration_rad_s2']:.0f} rad/s², `cop_vs_zmp`): MuJoCo and our model of the "
+        f"same executed motion differ by Eq. 6 {op_lag['mujoco_vs_motor_response_pct']['mean_abs_power_w']:+.1f} % "
+        f"and Eq. 8 {op_lag['mujoco_vs_motor_response_pct']['lost_energy']:+.1f} % "
+        "(`agreement.motor_lag.mujoco_vs_motor_response_pct`).",
         f"- `optimal_without_envelope` {ow['verdict']}: at the knee's speed the motors have about {knee:.0f} N m left "
         "(`servo.min_torque_limit_nm`), so the envelope is a real limit.",
         f"- `lean_forward` (the stock routine with the trunk thrown forward; `standup check` rejects it: its ZMP leaves "

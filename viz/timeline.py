@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from standup.config.sections import Config
-from standup.evaluate.energy import motion_from_route
+from standup.evaluate.energy import as_commanded, motion_from_route
 from standup.model.route import Route
 
 
@@ -33,10 +33,11 @@ def frame_times(duration_s: float, rate_hz: float) -> np.ndarray:
 
 def make_track(name: str, route: Route, model, times: np.ndarray, config: Config) -> Track:
     """Sample ``route`` at ``times`` (s): joint angles interpolated linearly (held at the last
-    posture past the end), CoM from Pinocchio, and the ZMP exactly as ``standup evaluate`` gets
-    it: ``model.zmp`` on the ``[evaluation]`` grid with the exact (spline) velocities and
-    accelerations (``standup.evaluate.energy.motion_from_route``), then interpolated to the frames."""
-    motion = motion_from_route(route, config, label=name)
+    posture past the end), CoM from Pinocchio, and the ZMP of the motion the route asks for (the postures
+    drawn): ``model.zmp`` on the ``[evaluation]`` grid with the route's exact (spline) velocities and
+    accelerations (``standup.evaluate.energy.motion_from_route`` with ``route_motion = "commanded"``), then
+    interpolated to the frames."""
+    motion = motion_from_route(route, as_commanded(config), label=name)
     zmp_grid = np.array([model.zmp(q, v, a) for q, v, a in zip(motion.q, motion.v, motion.a)])
     q = np.column_stack([np.interp(times, route.t, route.q[:, j]) for j in range(3)])
     com = np.array([model.com(qi) for qi in q])

@@ -49,7 +49,8 @@ def _solve(model, config, objective, envelope=True):
     from standup.optimal.constraints import problem_bounds
     from standup.optimal.objectives import ElectricalObjective, electrical_power_of
     from standup.optimal.problem import StandUpProblem
-    from standup.optimal.solve import solve, solve_checked
+    from standup.optimal.solve import executed_cost_view, solve, solve_checked
+    from standup.optimal.views import executed_maps
 
     o = config.optimal
     problem = StandUpProblem(model, o.duration_s, int(round(o.duration_s / o.knot_spacing_s)),
@@ -61,13 +62,15 @@ def _solve(model, config, objective, envelope=True):
     if envelope:  # inside the check's limits, what the joints execute too, at every servo step
         x0 = solve_checked(problem, bounds, o, config, "lost-energy").x if objective == "electrical" else None
         result = solve_checked(problem, bounds, o, config, objective, electrical=electrical, x0=x0)
-    else:
-        x0 = solve(problem, bounds, o, "lost-energy").x if objective == "electrical" else None
-        result = solve(problem, bounds, o, objective, electrical=electrical, x0=x0)
+    else:  # the cost still integrates what standup evaluate measures ([evaluation] route_motion)
+        cost_view = (executed_cost_view(problem, config, executed_maps(problem, config))
+                     if config.evaluation.route_motion == "executed" else None)
+        x0 = solve(problem, bounds, o, "lost-energy", cost_view=cost_view).x if objective == "electrical" else None
+        result = solve(problem, bounds, o, objective, electrical=electrical, x0=x0, cost_view=cost_view)
     assert result.success, result.status
     power = electrical_power_of(config, result.torques, result.trajectory.qd)
     solver = {"status": result.status, "lost_energy_total": float(result.lost_energy.sum()),
-              "electrical_power_w": float(problem.weights @ power / problem.duration_s)}
+              "electrical_power_w": float((result.cost_problem or problem).weights @ power / problem.duration_s)}
     return result, solver
 
 
@@ -84,10 +87,16 @@ def make(out: Path = HERE) -> dict:
                           "knot_spacing_s": config.optimal.knot_spacing_s}, "routes": {}}
     for name, route in stock_reconstructions(model, config).items():
         results["routes"][f"stock_{name}"] = _route_entry(model, config, route)
-    for name, objective, envelope in (("optimal_lost_energy", "lost-energy", True),
-                                      ("optimal_electrical", "electrical", True),
-                                      ("optimal_lost_energy_without_envelope", "lost-energy", False)):
-        result, solver = _solve(model, config, objective, envelope)
+    from standup.evaluate.energy import as_commanded
+
+    for name, objective, envelope, solved_for in (
+            ("optimal_lost_energy", "lost-energy", True, config),
+            ("optimal_electrical", "electrical", True, config),
+            ("optimal_lost_energy_without_envelope", "lost-energy", False, config),
+            # the optimum of the route read as the motion (the yardstick before routes were evaluated as
+            # executed), evaluated like every other route: as the joints execute it
+            ("optimal_lost_energy_of_the_route_as_motion", "lost-energy", True, as_commanded(config))):
+        result, solver = _solve(model, solved_for, objective, envelope)
         write_route_csv(out / f"route_{name}.csv", result.route)
         results["routes"][name] = _route_entry(model, config, result.route, solver)
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
@@ -98,7 +107,8 @@ ROWS = (("stock_minimum_jerk", "stock, minimum-jerk reconstruction"),
         ("stock_via_standinit", "stock, via StandInit"),
         ("optimal_lost_energy_without_envelope", "optimal (lost energy) without the motor envelope"),
         ("optimal_lost_energy", "**optimal (lost energy), feasible**"),
-        ("optimal_electrical", "optimal (electrical), feasible"))
+        ("optimal_electrical", "optimal (electrical), feasible"),
+        ("optimal_lost_energy_of_the_route_as_motion", "optimal (lost energy) of the route read as the motion"))
 
 
 def markdown_tables(results: dict) -> str:
@@ -114,7 +124,7 @@ def markdown_tables(results: dict) -> str:
         lines.append(f"| {label} | {le['ankle']:.3f} | {le['knee']:.3f} | {le['hip']:.3f} | {le['total']:.3f} | "
                      f"{e['electrical_power_w']:.2f} | {e['electrical_power_per_motor_w']:.2f} | "
                      f"{r['peak_usage']:.3f} / {r['peak_usage_efficiency_1']:.3f} | {verdict} |")
-    lines += ["", "| optimum, on the solver's grid (quintic spline, exact derivatives) | lost energy | electrical power (W) |",
+    lines += ["", "| optimum, its solver's own cost (of the motion it optimises) | lost energy | electrical power (W) |",
               "|---|---|---|"]
     for key, label in ROWS[2:]:
         s = results["routes"][key]["solver"]
