@@ -17,6 +17,7 @@ from standup.evaluate.checks import check_route
 from standup.evaluate.energy import evaluate_motion, motion_from_route
 from standup.evaluate.routines import stock_routine
 from standup.evaluate.saving_share import saving_fraction
+from standup.io.exceptions import InputError
 from standup.model.bounds import position_bounds
 from standup.model.route import Route, read_route_csv, write_route_csv
 from standup.model.sagittal import SagittalModel
@@ -115,6 +116,22 @@ def motor_usage(config, tau, qd, efficiency=None):
 
 
 # ------------------------------------------------------------------------------------ fast tests
+def test_an_evaluation_grid_off_the_servo_grid_is_bad_input(model):
+    """The optimum's cost is evaluate's only when evaluate's samples are servo steps: 12.5 ms is not a whole
+    number of the 1 ms servo steps that make one 10 ms cycle, so the cost view refuses it."""
+    from standup.optimal.solve import executed_cost_view
+    from standup.optimal.views import executed_maps
+
+    config = overlay(load_config(), {"evaluation": {"dt_s": 0.0125}})
+    problem = StandUpProblem(model, 1.0, 20, 0.01, 0.01)
+    with pytest.raises(InputError, match="servo"):
+        executed_cost_view(problem, config, executed_maps(problem, config))
+    ok = load_config()
+    view = executed_cost_view(problem, ok, executed_maps(problem, ok))
+    assert view.weights.sum() == pytest.approx(1.0) and len(view.t) == 101
+
+
+
 def test_saving_fraction_is_the_share_of_the_possible_saving():
     assert saving_fraction(4.0, 3.0, 2.0) == pytest.approx(0.5)
     assert saving_fraction(4.0, 2.0, 2.0) == pytest.approx(1.0)
@@ -382,6 +399,13 @@ def test_cli_writes_route_log_and_summary(model, cli_run):
     assert summary["success"] and len(rows) == summary["iterations"] + 1
     assert float(rows[-1]["cost"]) == pytest.approx(summary["objective_value"], rel=1e-9)
     assert summary["lost_energy"]["total"] < summary["stock_lost_energy"]["total"]
+    # both of the motion the joints execute (scipy's Eq. 2 and Pinocchio), every 10 ms
+    assert summary["motion"] == "executed"
+    t = np.round(np.arange(401) * 0.01, 12)
+    config = load_config()
+    assert summary["lost_energy"]["total"] == pytest.approx(executed_lost_energy(model, config, route, t), rel=1e-6)
+    assert summary["stock_lost_energy"]["total"] == pytest.approx(
+        executed_lost_energy(model, config, stock_routine(model, 4.0, 0.01), t), rel=1e-7)
     assert "Number of Iterations" in (out / "ipopt.log").read_text()
 
 

@@ -49,6 +49,7 @@ def test_the_sent_routine_keeps_its_com_x_mean_within_6_mm_recomputed_with_pinoc
     t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
     # what the joints execute with it as their command (scipy's Eq. 2 on a 1 ms grid), as evaluate reads it
     fine = np.arange(int(round(t[-1] / 1e-3)) + 1) * 1e-3
+    assert np.allclose(fine[::10], t, atol=1e-9)  # the route's 10 ms samples are every tenth step
     q = eq2_response(load_config(RUN / "config.toml"), Route(t, q), fine)[0][::10]
     model = pin.buildModelFromUrdf(str(bundled_urdf()), pin.JointModelFreeFlyer())  # the foot a body too
     pdata = model.createData()

@@ -45,15 +45,16 @@ def plot(path, result, stock, stock_tau) -> None:
     import matplotlib.pyplot as plt
 
     traj = result.trajectory
+    motion = " (executed)" if result.cost_problem is not None else ""  # the motion the cost integrates
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     for j, name in enumerate(JOINTS):
-        line, = axes[0].plot(traj.t, traj.q[:, j], label=f"{name} optimal")
-        axes[0].plot(stock.t, stock.q[:, j], "--", color=line.get_color(), label=f"{name} stock")
-        axes[1].plot(traj.t, result.torques[:, j], color=line.get_color(), label=f"{name} optimal")
-        axes[1].plot(stock.t, stock_tau[:, j], "--", color=line.get_color(), label=f"{name} stock")
+        line, = axes[0].plot(traj.t, traj.q[:, j], label=f"{name} optimal{motion}")
+        axes[0].plot(stock.t, stock.q[:, j], "--", color=line.get_color(), label=f"{name} stock{motion}")
+        axes[1].plot(traj.t, result.torques[:, j], color=line.get_color(), label=f"{name} optimal{motion}")
+        axes[1].plot(stock.t, stock_tau[:, j], "--", color=line.get_color(), label=f"{name} stock{motion}")
     axes[0].set_ylabel("angle (rad)")
     axes[1].set_ylabel("torque (N m)")
-    axes[2].plot(traj.t, result.zmp_x * 1000, label="ZMP optimal")
+    axes[2].plot(traj.t, result.zmp_x * 1000, label=f"ZMP optimal{motion}")
     axes[2].axhline(result.bounds.zmp_lo * 1000, color="grey", lw=0.8, label="sole - margin")
     axes[2].axhline(result.bounds.zmp_hi * 1000, color="grey", lw=0.8)
     axes[2].set_ylabel("ZMP x (mm)")
@@ -107,7 +108,8 @@ def run(args) -> int:
     le, st = summary["lost_energy"], summary["stock_lost_energy"]
     print(f"optimal route ({result.objective}, {summary['duration_s']:.2f} s): IPOPT {result.status} "
           f"after {summary['iterations']} iterations")
-    print(f"{'lost energy (Eq. 8)':<20} {'ankle':>8} {'knee':>8} {'hip':>8} {'total':>8}")
+    print(f"lost energy (Eq. 8) of the {summary['motion']} motion:")
+    print(f"{'':<20} {'ankle':>8} {'knee':>8} {'hip':>8} {'total':>8}")
     for name, row in (("optimal", le), ("stock", st)):
         print(f"{name:<20} {row['ankle']:8.4f} {row['knee']:8.4f} {row['hip']:8.4f} {row['total']:8.4f}")
     ts = summary["torque_speed"]
