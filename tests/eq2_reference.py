@@ -22,3 +22,10 @@ def eq2_response(config, route, t):
         q[:, j] = y + u[0, j]
         qdd[:, j] = (u[:, j] - q[:, j] - 2 * m.omega_s * m.zeta * qd[:, j]) / m.omega_s**2
     return q, qd, qdd
+
+
+def eq2_every_ms(config, route, end_s, every=1):
+    """(t, q, qd, qdd): ``eq2_response`` on a 1 ms grid from 0 to ``end_s`` (s), every ``every``-th sample
+    (every=10: the route's and the evaluation's 10 ms times)."""
+    fine = np.arange(round(end_s / 1e-3) + 1) * 1e-3
+    return (fine[::every], *(x[::every] for x in eq2_response(config, route, fine)))

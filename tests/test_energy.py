@@ -183,15 +183,14 @@ def test_a_route_is_evaluated_by_default_as_the_motion_the_joints_execute(model,
     """Independent: scipy's lsim of each joint's Eq. 2 transfer function driven by scipy's cubic through the
     route (tests/eq2_reference.py, on a 1 ms grid) and Pinocchio's RNEA of that motion, integrated by hand."""
     import pinocchio as pin
-    from eq2_reference import eq2_response
+    from eq2_reference import eq2_every_ms
 
     assert config.evaluation.route_motion == "executed"
     route = stock_routine(model, 2.0, 0.01)
     ev = evaluate_motion(model, motion_from_route(route, config, "stock"), config)
     assert ev.metrics["differentiation"]["method"] == "executed" and ev.metrics["differentiation"]["window_s"] is None
-    fine = np.round(np.arange(0.0, 2.0 + 5e-4, 1e-3), 12)
-    q, qd, qdd = (x[::10] for x in eq2_response(config, route, fine))
-    np.testing.assert_allclose(ev.motion.t, fine[::10], atol=1e-12)
+    t, q, qd, qdd = eq2_every_ms(config, route, 2.0, every=10)
+    np.testing.assert_allclose(ev.motion.t, t, atol=1e-12)
     np.testing.assert_allclose(ev.motion.q, q, atol=1e-9)
     np.testing.assert_allclose(ev.motion.v, qd, atol=1e-7)
     np.testing.assert_allclose(ev.motion.a, qdd, atol=1e-5)
@@ -200,7 +199,7 @@ def test_a_route_is_evaluated_by_default_as_the_motion_the_joints_execute(model,
     data = model.model.createData()
     tau = np.array([pin.rnea(model.model, data, *x).copy() for x in zip(q, qd, qdd)])
     np.testing.assert_allclose(ev.tau, tau, atol=1e-6)
-    lost = np.trapezoid(tau**2, fine[::10], axis=0) / 2.0
+    lost = np.trapezoid(tau**2, t, axis=0) / 2.0
     for k, j in enumerate(JOINTS):
         assert ev.metrics["joints"][j]["lost_energy"] == pytest.approx(lost[k], rel=1e-6)
 

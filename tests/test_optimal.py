@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from eq2_reference import eq2_response
+from eq2_reference import eq2_every_ms, eq2_response
 from scipy.interpolate import CubicSpline
 
 from standup.cli import main
@@ -84,10 +84,9 @@ def feasible(model, config, t, q, qd, qdd, tol=1e-7):
 def executed(config, route, t):
     """(q, qd, qdd) at the 10 ms times ``t`` (s) of what the joints execute with ``route`` as their command: scipy's
     Eq. 2 (``eq2_reference.eq2_response``) on a 1 ms grid, every tenth sample."""
-    fine = np.arange(int(round(t[-1] / 1e-3)) + 1) * 1e-3
-    out = tuple(x[::10] for x in eq2_response(config, route, fine))
-    assert np.allclose(fine[::10], t, atol=1e-12)
-    return out
+    t_exec, *out = eq2_every_ms(config, route, t[-1], every=10)
+    assert np.allclose(t_exec, t, atol=1e-12)
+    return tuple(out)
 
 
 def executed_lost_energy(model, config, route, t) -> float:
@@ -492,8 +491,7 @@ def test_bounds_carry_the_envelope_of_the_configured_motors(model):
 def _executed_by_scipy(model, config, route, after_s=0.0, every=10):
     """Independent servo motion (``eq2_reference.eq2_response`` on a 1 ms grid, the route's last sample held
     for ``after_s`` s after its end): Pinocchio RNEA torques and ZMP every ``every`` ms."""
-    t = np.arange(int(round((route.duration_s + after_s) / 1e-3)) + 1) * 1e-3
-    q, qd, qdd = (x[::every] for x in eq2_response(config, route, t))
+    _, q, qd, qdd = eq2_every_ms(config, route, route.duration_s + after_s, every)
     tau = np.array([model.rnea(a, b, c) for a, b, c in zip(q, qd, qdd)])
     zmp = np.array([model.zmp(a, b, c) for a, b, c in zip(q, qd, qdd)])
     return tau, zmp

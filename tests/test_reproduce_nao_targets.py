@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from eq2_reference import eq2_response
+from eq2_reference import eq2_every_ms
 
 from standup.config.load import load_config
 from standup.model.route import Route
@@ -48,9 +48,8 @@ def test_the_sent_routine_keeps_its_com_x_mean_within_6_mm_recomputed_with_pinoc
     data = np.genfromtxt(RUN / "route_4s.csv", delimiter=",", names=True)
     t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
     # what the joints execute with it as their command (scipy's Eq. 2 on a 1 ms grid), as evaluate reads it
-    fine = np.arange(int(round(t[-1] / 1e-3)) + 1) * 1e-3
-    assert np.allclose(fine[::10], t, atol=1e-9)  # the route's 10 ms samples are every tenth step
-    q = eq2_response(load_config(RUN / "config.toml"), Route(t, q), fine)[0][::10]
+    t_exec, q = eq2_every_ms(load_config(RUN / "config.toml"), Route(t, q), t[-1], every=10)[:2]
+    assert np.allclose(t_exec, t, atol=1e-9)  # the route's 10 ms samples are every tenth step
     model = pin.buildModelFromUrdf(str(bundled_urdf()), pin.JointModelFreeFlyer())  # the foot a body too
     pdata = model.createData()
     foot_at_origin = np.array([0, 0, 0, 0, 0, 0, 1.0])

@@ -7,10 +7,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from standup.config.sections import Config
-from standup.evaluate.differentiate import commanded_angles, spline_derivatives
+from standup.evaluate.differentiate import spline_derivatives
+from standup.evaluate.executed import response_on_grid
 from standup.model.bounds import position_bounds
 from standup.model.route import Route
-from standup.model.servo_response import ramped_response, servo_setup
+from standup.model.servo_response import servo_setup
 
 #: The checks in the order they are reported.
 CHECK_NAMES = ("finite", "time", "start", "position", "velocity", "effort", "zmp", "end", "duration", "torque_speed",
@@ -172,11 +173,7 @@ def servo_motion(route: Route, model, config: Config) -> ExactMotion:
     is, can pass it between two judged times)."""
     motors, t, _ = servo_setup(route.duration_s, config)
     t = route.t[0] + t
-    command = commanded_angles(route.t, route.q, t)
-    q, v, a = np.empty_like(command), np.empty_like(command), np.empty_like(command)
-    for j, motor in enumerate(motors):
-        q[:, j], v[:, j], a[:, j] = ramped_response(motor, t[1] - t[0], command[:, j])
-    return motion_at(route, model, t, q, v, a)
+    return motion_at(route, model, t, *response_on_grid(route.t, route.q, t, motors))
 
 
 def servo_check(route: Route, model, config: Config) -> CheckResult:

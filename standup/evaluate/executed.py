@@ -1,4 +1,4 @@
-"""The motion NAO's joints execute with a route as their command: the Eq. 2 motor model, on the evaluation grid."""
+"""The motion NAO's joints execute with a route as their command: the Eq. 2 motor model, on a servo grid."""
 
 from __future__ import annotations
 
@@ -10,6 +10,19 @@ from standup.model.motor import joint_motors
 from standup.model.servo_response import fine_step, ramped_response
 
 
+def response_on_grid(route_t, route_q, t, motors):
+    """(q rad, qd rad/s, qdd rad/s^2), each (len(t), 3): each joint's ``motors`` (``JointMotor``s, joint order)
+    driven by the route's ``commanded_angles`` (the not-a-knot cubic through ``(route_t, route_q)``, its ends
+    held) at the uniform times ``t`` (s), ramping between them, from rest at the first sample
+    (``ramped_response``: the model's exact state)."""
+    t = np.asarray(t, float)
+    command = commanded_angles(route_t, route_q, t)
+    out = np.empty((3,) + command.shape)
+    for j, motor in enumerate(motors):
+        out[:, :, j] = ramped_response(motor, t[1] - t[0], command[:, j], angle0=route_q[0, j])
+    return out[0], out[1], out[2]
+
+
 def executed_motion(route_t, route_q, t_eval, config: Config):
     """(q rad, qd rad/s, qdd rad/s^2), each (len(t_eval), 3): what the joints execute at the uniform times
     ``t_eval`` (s, from the route's start) with the route ``(route_t, route_q)`` as their command.
@@ -17,14 +30,10 @@ def executed_motion(route_t, route_q, t_eval, config: Config):
     The command is the route's ``commanded_angles`` (the not-a-knot cubic through its samples); each joint
     follows it through its Eq. 2 motor model (``[motor]``) from rest at the first sample, stepped exactly
     on a grid of at most ``[checks] servo_step_s`` that holds every evaluation time, the command ramping
-    between grid times (``ramped_response``: what ``standup check``'s servo check judges). Angle, speed and
+    between grid times (``response_on_grid``: what ``standup check``'s servo check judges). Angle, speed and
     acceleration are the model's exact state: nothing is differentiated or smoothed."""
     t_eval = np.asarray(t_eval, float)
     step, per = fine_step(float(t_eval[1] - t_eval[0]), config.checks.servo_step_s)
     fine = t_eval[0] + np.arange((len(t_eval) - 1) * per + 1) * step
-    command = commanded_angles(route_t, route_q, fine)
-    out = np.empty((3,) + command.shape)
-    for j, motor in enumerate(joint_motors(config).values()):
-        out[:, :, j] = ramped_response(motor, step, command[:, j], angle0=route_q[0, j])
-    q, qd, qdd = out[:, ::per]
-    return q, qd, qdd
+    q, qd, qdd = response_on_grid(route_t, route_q, fine, joint_motors(config).values())
+    return q[::per], qd[::per], qdd[::per]

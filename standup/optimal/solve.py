@@ -21,12 +21,7 @@ from standup.optimal.constraints import (
 )
 from standup.optimal.objectives import ElectricalObjective, electrical_power_of
 from standup.optimal.problem import StandUpProblem, Trajectory
-from standup.optimal.views import (
-    ExecutedMaps,
-    check_views,
-    executed_maps,
-    executed_problem,
-)
+from standup.optimal.views import ExecutedMaps, check_views, executed_maps
 
 
 @dataclass
