@@ -207,7 +207,7 @@ def test_small_comparison_of_both_learners_matches_the_written_routes(tmp_path, 
 def test_qlambda_runs_that_stand_get_savings_with_intervals(tmp_path, model, config):
     from standup.protocol.compare import run_compare
 
-    # 1200000 steps (about the default 15000 episodes): issue 12's learner (alpha 0.05) needs more
+    # 1200000 steps (about 15000 episodes, half the default): issue 12's learner (alpha 0.05) needs more
     # than the 200000 steps (~2900 episodes) the earlier defaults stood up in
     result = run_compare(model, config, ["qlambda"], 2, tmp_path, budget_steps=1200000)
     row = result.table["learners"]["qlambda"]
