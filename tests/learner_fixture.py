@@ -61,8 +61,28 @@ def run_fixture(config: dict) -> dict:
             "steps_total": int(r.steps_total),
             "route_q": [[float(v).hex() for v in row] for row in r.greedy_route.q],
             "episode_rewards": digest(r.episode_rewards), "episode_steps": digest(r.episode_steps),
-            "episode_outcomes": digest(r.episode_outcomes), "q_table": digest(r.q_table)}
+            "episode_outcomes": digest(r.episode_outcomes), "q_table": digest(r.q_table),
+            **float_summaries(r)}
     return runs
+
+
+#: Fields of a run compared bit for bit: what the learner decided (outcomes, steps) and the seeds. Its
+#: floats (the greedy route, FLOAT_FIELDS) may move in their last bits with the numerical libraries and the
+#: CPU (numba compiles for the host), so they are compared to ``FLOAT_RTOL``; the digests of the float
+#: arrays (episode_rewards, q_table) are kept in the file as recorded but not compared.
+EXACT_FIELDS = ("seed", "params", "trace_kind", "greedy_outcome", "steps_total", "episode_steps",
+                "episode_outcomes")
+FLOAT_FIELDS = ("greedy_reward", "episode_rewards_sum", "episode_rewards_sumsq", "q_table_sum", "q_table_sumsq")
+FLOAT_RTOL = 1e-12
+
+
+def float_summaries(r) -> dict:
+    """Exactly rounded sums (math.fsum, as float hex) of a run's episode rewards and Q table, and of their squares."""
+    import math
+
+    rewards, q = np.asarray(r.episode_rewards, float).ravel(), np.asarray(r.q_table, float).ravel()
+    return {"episode_rewards_sum": math.fsum(rewards).hex(), "episode_rewards_sumsq": math.fsum(rewards**2).hex(),
+            "q_table_sum": math.fsum(q).hex(), "q_table_sumsq": math.fsum(q**2).hex()}
 
 
 def fixture_config() -> dict:
