@@ -45,10 +45,10 @@ def fixture_jobs():
 
 def run_fixture(config: dict) -> dict:
     """Every fixture run learned with ``config``: its rewards, outcome, route (float hex) and digests."""
-    from standup.protocol.calibration import config_with_params
     from standup.config.load import overlay
     from standup.learn.qlambda import learn
     from standup.model.sagittal import SagittalModel
+    from standup.protocol.calibration import config_with_params
 
     model = SagittalModel()
     runs = {}

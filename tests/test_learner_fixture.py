@@ -9,8 +9,14 @@ import json
 
 import numpy as np
 import pytest
-
-from learner_fixture import EXACT_FIELDS, FIXTURE_JSON, FLOAT_FIELDS, FLOAT_RTOL, fixture_config, run_fixture
+from learner_fixture import (
+    EXACT_FIELDS,
+    FIXTURE_JSON,
+    FLOAT_FIELDS,
+    FLOAT_RTOL,
+    fixture_config,
+    run_fixture,
+)
 
 
 @pytest.mark.slow
