@@ -299,6 +299,26 @@ def optimum_tables(_: dict) -> str:
     return _optimal_module().markdown_tables(json.loads(OPTIMAL_RESULTS.read_text())).rstrip("\n")
 
 
+def simulate_sensitivity(_: dict) -> str:
+    """The optimum in MuJoCo under the simulation's own parameters (docs/simulate_nao/sensitivity.json)."""
+    rows = json.loads((SIMULATE_DIR / "sensitivity.json").read_text())["rows"]
+    lines = ["| contact time constant (s) | servo bandwidth (Hz) | rotor inertia (kg m²) | verdict | Eq. 6 | Eq. 8 | "
+             "CoP - evaluate's ZMP, max (mm) at t (s) | rms (mm) |", "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        p = r["params"]
+        lines.append(f"| {p['contact_timeconst_s']:g} | {p['servo_bandwidth_hz']:g} | {p['rotor_inertia_kg_m2']:g} | "
+                     f"{r['verdict']} | {r['eq6_diff_pct']:+.1f} % | {r['eq8_diff_pct']:+.1f} % | "
+                     f"{r['cop_max_abs_diff_m'] * 1000:.1f} at {r['cop_max_abs_diff_at_s']:.3f} | "
+                     f"{r['cop_rms_diff_m'] * 1000:.1f} |")
+    eq8 = [r["eq8_diff_pct"] for r in rows]
+    cop = [r["cop_max_abs_diff_m"] * 1000 for r in rows]
+    late = max(r["cop_max_abs_diff_at_s"] for r in rows)
+    lines += ["", f"Over these {len(rows)} combinations Eq. 8 differs by {min(eq8):+.1f} .. {max(eq8):+.1f} % and the "
+              f"centre of pressure comes {min(cop):.1f} .. {max(cop):.1f} mm from `evaluate`'s ZMP, always within the "
+              f"first {late:.2f} s."]
+    return "\n".join(lines)
+
+
 def _limits_doc():
     try:
         return __import__("standup.evaluate.limits_doc", fromlist=["x"])
@@ -307,7 +327,8 @@ def _limits_doc():
 
 
 BLOCKS = {"headline": headline, "table": table, "compare": compare_table, "compare-findings": compare_findings,
-          "simulate": simulate_table, "simulate-findings": simulate_findings, "optimum": optimum_tables,
+          "simulate": simulate_table, "simulate-findings": simulate_findings,
+          "simulate-sensitivity": simulate_sensitivity, "optimum": optimum_tables,
           "bench": bench_table, "seeds": seeds_table}
 
 #: Each page and the blocks it holds (every block must be there exactly once).
@@ -315,7 +336,7 @@ PAGES = {
     README: ("headline", "table"),
     DOCS / "results" / "reproduce.md": ("headline", "table", "seeds"),
     DOCS / "results" / "compare.md": ("compare", "compare-findings"),
-    DOCS / "results" / "simulate.md": ("simulate", "simulate-findings"),
+    DOCS / "results" / "simulate.md": ("simulate", "simulate-findings", "simulate-sensitivity"),
     DOCS / "results" / "optimum.md": ("optimum",),
     DOCS / "developer.md": ("bench",),
 }

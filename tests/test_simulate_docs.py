@@ -73,3 +73,26 @@ def test_simulate_page_findings_are_the_result_files():
     assert f"`optimal_without_envelope` {without['verdict']}:" in page
     lean = _summary("lean_forward")
     assert f"its ZMP leaves the sole) {lean['verdict']} in MuJoCo" in page
+
+
+def test_the_optimum_under_the_simulations_own_parameters_says_what_the_page_says():
+    """docs/simulate_nao/sensitivity.json: its default-parameter row is the recorded `optimal` run (the same
+    replay, run again), and the page's statements on it hold: Eq. 8 within 5 % on every stiffer contact, beyond
+    it on the default contact with the default servo and rotor, within it there with a softer servo and heavier
+    rotors; the centre of pressure more than 5 mm off in the first 0.1 s under every combination."""
+    doc = json.loads((ROOT / "docs" / "simulate_nao" / "sensitivity.json").read_text())
+    sim = load_config().simulate
+    default = {"contact_timeconst_s": sim.contact_timeconst_s, "servo_bandwidth_hz": sim.servo_bandwidth_hz,
+               "rotor_inertia_kg_m2": sim.rotor_inertia_kg_m2}
+    rows = {tuple(r["params"][k] for k in default): r for r in doc["rows"]}
+    base = rows[tuple(default.values())]
+    recorded = _summary("optimal")["agreement"]
+    assert base["eq8_diff_pct"] == pytest.approx(recorded["energy"]["total"]["lost_energy"]["diff_pct"], abs=1e-6)
+    assert base["cop_max_abs_diff_m"] == pytest.approx(recorded["cop_vs_zmp"]["max_abs_diff_route_m"], abs=1e-9)
+    assert abs(base["eq8_diff_pct"]) > 5
+    stiffer = [r for k, r in rows.items() if k[0] < default["contact_timeconst_s"]]
+    assert stiffer and all(abs(r["eq8_diff_pct"]) <= 5 and abs(r["eq6_diff_pct"]) <= 5 for r in stiffer)
+    soft_heavy = rows[(default["contact_timeconst_s"], min(k[1] for k in rows), max(k[2] for k in rows))]
+    assert abs(soft_heavy["eq8_diff_pct"]) <= 5
+    assert all(r["cop_max_abs_diff_m"] > 0.005 and r["cop_max_abs_diff_at_s"] < 0.1 for r in rows.values())
+    assert f"Over these {len(rows)} combinations" in PAGE.read_text()
