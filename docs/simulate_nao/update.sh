@@ -2,7 +2,7 @@
 # Regenerate docs/simulate_nao/<run>/ (summary.json and simulation.png; simulation.csv is left out to
 # keep the repository small) with `standup simulate`, from the repository root's .venv:
 #     bash docs/simulate_nao/update.sh
-# the MuJoCo column of docs/reproduce_nao (reproduce_column.py) and sensitivity.json (sensitivity.py).
+# and the MuJoCo column of docs/reproduce_nao (reproduce_column.py) and the optimum's sensitivity.json (sensitivity.py).
 # Exit 1 of a run that does not stand (optimal_without_envelope, lean_forward) is its expected verdict.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
