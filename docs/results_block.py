@@ -301,21 +301,25 @@ def optimum_tables(_: dict) -> str:
 
 def simulate_sensitivity(_: dict) -> str:
     """The optimum in MuJoCo under the simulation's own parameters (docs/simulate_nao/sensitivity.json)."""
+    from standup.config.load import load_config
+
+    sim = load_config().simulate
+    keys = ("contact_timeconst_s", "servo_bandwidth_hz", "rotor_inertia_kg_m2", "servo_damping_ratio")
     rows = json.loads((SIMULATE_DIR / "sensitivity.json").read_text())["rows"]
-    lines = ["| contact time constant (s) | servo bandwidth (Hz) | rotor inertia (kg m²) | verdict | Eq. 6 | Eq. 8 | "
-             "CoP - evaluate's ZMP, max (mm) at t (s) | rms (mm) |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| contact time constant (s) | servo bandwidth (Hz) | rotor inertia (kg m²) | servo damping ratio | "
+             "verdict | Eq. 6 | Eq. 8 | CoP - evaluate's ZMP, max (mm) at t (s) | rms (mm) |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        p = r["params"]
-        lines.append(f"| {p['contact_timeconst_s']:g} | {p['servo_bandwidth_hz']:g} | {p['rotor_inertia_kg_m2']:g} | "
-                     f"{r['verdict']} | {r['eq6_diff_pct']:+.1f} % | {r['eq8_diff_pct']:+.1f} % | "
-                     f"{r['cop_max_abs_diff_m'] * 1000:.1f} at {r['cop_max_abs_diff_at_s']:.3f} | "
-                     f"{r['cop_rms_diff_m'] * 1000:.1f} |")
+        p = {k: r["params"].get(k, getattr(sim, k)) for k in keys}
+        lines.append("| " + " | ".join(f"{p[k]:g}" for k in keys) + f" | {r['verdict']} | {r['eq6_diff_pct']:+.1f} % | "
+                     f"{r['eq8_diff_pct']:+.1f} % | {r['cop_max_abs_diff_m'] * 1000:.1f} at "
+                     f"{r['cop_max_abs_diff_at_s']:.3f} | {r['cop_rms_diff_m'] * 1000:.1f} |")
     eq8 = [r["eq8_diff_pct"] for r in rows]
     cop = [r["cop_max_abs_diff_m"] * 1000 for r in rows]
-    late = max(r["cop_max_abs_diff_at_s"] for r in rows)
-    lines += ["", f"Over these {len(rows)} combinations Eq. 8 differs by {min(eq8):+.1f} .. {max(eq8):+.1f} % and the "
-              f"centre of pressure comes {min(cop):.1f} .. {max(cop):.1f} mm from `evaluate`'s ZMP, always within the "
-              f"first {late:.2f} s."]
+    verdicts = {v: sum(r["verdict"] == v for r in rows) for v in sorted({r["verdict"] for r in rows})}
+    lines += ["", f"Over these {len(rows)} runs Eq. 8 differs from `evaluate`'s by {min(eq8):+.1f} .. {max(eq8):+.1f} %, "
+              "the verdict is " + ", ".join(f"{v} in {n}" for v, n in verdicts.items()) + ", and the centre of pressure "
+              f"comes {min(cop):.1f} .. {max(cop):.1f} mm from `evaluate`'s ZMP."]
     return "\n".join(lines)
 
 

@@ -76,23 +76,39 @@ def test_simulate_page_findings_are_the_result_files():
 
 
 def test_the_optimum_under_the_simulations_own_parameters_says_what_the_page_says():
-    """docs/simulate_nao/sensitivity.json: its default-parameter row is the recorded `optimal` run (the same
-    replay, run again), and the page's statements on it hold: Eq. 8 within 5 % on every stiffer contact, beyond
-    it on the default contact with the default servo and rotor, within it there with a softer servo and heavier
-    rotors; the centre of pressure more than 5 mm off in the first 0.1 s under every combination."""
+    """docs/simulate_nao/sensitivity.json holds the runs sensitivity.py defines (its GRID's product and SINGLES),
+    its default-parameter row is the recorded `optimal` run (the same replay, run again), and the page's
+    statements hold: the energy figures within the 5 % target for some runs (a stiffer contact with the default
+    servo and rotors among them) and beyond three times it for others, the foot slipping in some, the centre of
+    pressure more than 5 mm off under every run."""
+    import importlib.util
+    import itertools
+
+    spec = importlib.util.spec_from_file_location("sensitivity", ROOT / "docs" / "simulate_nao" / "sensitivity.py")
+    sens = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sens)
     doc = json.loads((ROOT / "docs" / "simulate_nao" / "sensitivity.json").read_text())
     sim = load_config().simulate
-    default = {"contact_timeconst_s": sim.contact_timeconst_s, "servo_bandwidth_hz": sim.servo_bandwidth_hz,
-               "rotor_inertia_kg_m2": sim.rotor_inertia_kg_m2}
-    rows = {tuple(r["params"][k] for k in default): r for r in doc["rows"]}
-    base = rows[tuple(default.values())]
+    base_params = {k: getattr(sim, k) for k in sens.GRID}
+    expected = [dict(zip(sens.GRID, v)) for v in itertools.product(*sens.GRID.values())]
+    expected += [{**base_params, **single} for single in sens.SINGLES]
+    rows = doc["rows"]
+    assert [r["params"] for r in rows] == expected
+    assert base_params in expected  # the defaults are one of the runs
+    base = rows[expected.index(base_params)]
     recorded = _summary("optimal")["agreement"]
     assert base["eq8_diff_pct"] == pytest.approx(recorded["energy"]["total"]["lost_energy"]["diff_pct"], abs=1e-6)
     assert base["cop_max_abs_diff_m"] == pytest.approx(recorded["cop_vs_zmp"]["max_abs_diff_route_m"], abs=1e-9)
-    assert abs(base["eq8_diff_pct"]) > 5
-    stiffer = [r for k, r in rows.items() if k[0] < default["contact_timeconst_s"]]
-    assert stiffer and all(abs(r["eq8_diff_pct"]) <= 5 and abs(r["eq6_diff_pct"]) <= 5 for r in stiffer)
-    soft_heavy = rows[(default["contact_timeconst_s"], min(k[1] for k in rows), max(k[2] for k in rows))]
-    assert abs(soft_heavy["eq8_diff_pct"]) <= 5
-    assert all(r["cop_max_abs_diff_m"] > 0.005 and r["cop_max_abs_diff_at_s"] < 0.1 for r in rows.values())
-    assert f"Over these {len(rows)} combinations" in PAGE.read_text()
+
+    def within(r):
+        return abs(r["eq6_diff_pct"]) <= 5 and abs(r["eq8_diff_pct"]) <= 5
+
+    stiffer = rows[expected.index({**base_params, "contact_timeconst_s": min(sens.GRID["contact_timeconst_s"])})]
+    assert within(stiffer) and not within(base)
+    worse = ({"servo_bandwidth_hz": max(sens.GRID["servo_bandwidth_hz"])},
+             {"rotor_inertia_kg_m2": min(sens.GRID["rotor_inertia_kg_m2"])},
+             {"contact_timeconst_s": max(sens.GRID["contact_timeconst_s"])})  # a stiffer servo, lighter rotors, a softer contact
+    assert all(abs(rows[expected.index({**base_params, **w})]["eq8_diff_pct"]) > 15 for w in worse)
+    assert any(r["verdict"] == "slipped" for r in rows)
+    assert all(r["cop_max_abs_diff_m"] > 0.005 for r in rows)
+    assert f"Over these {len(rows)} runs" in PAGE.read_text()

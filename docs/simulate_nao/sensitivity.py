@@ -5,8 +5,8 @@ root's .venv, and writes docs/simulate_nao/sensitivity.json (then run docs/resul
 
     .venv/bin/python docs/simulate_nao/sensitivity.py
 
-It says which of issue 16's agreement figures for the optimum depend on those parameters (Eq. 6 and Eq. 8)
-and which do not (the centre of pressure at the start).
+It shows how far issue 16's agreement figures for the optimum (Eq. 6, Eq. 8, the centre of pressure) move
+with those parameters, which a measurement on a NAO would have to settle.
 """
 
 from __future__ import annotations
@@ -22,11 +22,13 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 ROUTE = ROOT / "docs" / "optimal_nao" / "route_optimal_lost_energy.csv"
 OUT = HERE / "sensitivity.json"
-#: The values tried: the defaults of [simulate] (0.02 s, 30 Hz, 0.01 kg m^2) and, each way inside the ranges
-#: sections.py allows, a stiffer contact (0.005, 0.002 s: 25x and 10x the 0.2 ms physics step; the range
-#: goes down to 2 steps), a softer servo (15 Hz) and a heavier rotor (0.02 kg m^2, twice the estimate).
-GRID = {"contact_timeconst_s": (0.02, 0.005, 0.002), "servo_bandwidth_hz": (30.0, 15.0),
-        "rotor_inertia_kg_m2": (0.01, 0.02)}
+#: The values tried, each on both sides of its [simulate] default (0.02 s, 30 Hz, 0.01 kg m^2) inside the ranges
+#: sections.py allows: a softer and a stiffer contact (MuJoCo's time constant; 0.005 s is 25 physics steps), a
+#: softer and a stiffer servo (PD bandwidth) and lighter and heavier rotors (half and twice the estimate); their
+#: product. SINGLES: one more parameter at a time on the defaults (the servos' damping ratio both ways).
+GRID = {"contact_timeconst_s": (0.02, 0.05, 0.005), "servo_bandwidth_hz": (30.0, 15.0, 60.0),
+        "rotor_inertia_kg_m2": (0.01, 0.005, 0.02)}
+SINGLES = ({"servo_damping_ratio": 0.5}, {"servo_damping_ratio": 2.0})
 
 
 def row(params: dict, summary: dict) -> dict:
@@ -52,8 +54,17 @@ def run(params: dict, work: Path) -> dict:
     return json.loads((out / "summary.json").read_text())
 
 
+def code_version() -> str:
+    """The checkout's commit, with "+changes" when standup/ or urdf/ differs from it."""
+    def git(*args):
+        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=True).stdout.strip()
+
+    return git("rev-parse", "HEAD") + ("+changes" if git("status", "--porcelain", "--", "standup", "urdf") else "")
+
+
 def main() -> int:
     combos = [dict(zip(GRID, values)) for values in itertools.product(*GRID.values())]
+    combos += [{**dict(zip(GRID, (v[0] for v in GRID.values()))), **single} for single in SINGLES]
     rows = []
     with tempfile.TemporaryDirectory(prefix="standup_sensitivity_") as tmp:
         for k, params in enumerate(combos, 1):
@@ -61,7 +72,8 @@ def main() -> int:
             rows.append(row(params, run(params, Path(tmp))))
     OUT.write_text(json.dumps({"definition": "standup simulate of docs/optimal_nao/route_optimal_lost_energy.csv "
                                              "with [simulate] overlaid by params; agreement against standup evaluate",
-                               "route": str(ROUTE.relative_to(ROOT)), "rows": rows}, indent=1) + "\n")
+                               "route": str(ROUTE.relative_to(ROOT)), "code_version": code_version(),
+                               "rows": rows}, indent=1) + "\n")
     print(f"wrote {OUT} ({len(rows)} runs)", file=sys.stderr)
     return 0
 
