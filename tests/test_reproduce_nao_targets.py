@@ -1,14 +1,15 @@
 """The default `standup reproduce` recorded in docs/reproduce_nao meets issue 12's targets on its own files:
-the calibration winner lies inside the grid on every axis, >= 90 % of the best-of-N runs stood, and the
-sent 4 s routine's CoM x mean (recomputed from route_4s.csv with Pinocchio) is at most 6 mm."""
+the calibration winner lies inside the grid on every axis, >= 90 % of the best-of-N runs stood, the sent 4 s
+routine's CoM x mean (recomputed from route_4s.csv with Pinocchio) is at most 6 mm, and its savings against
+the stock routine and its shares of the feasible optimum's savings reach the issue's figures."""
 
 import json
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+import tomllib
 from eq2_reference import eq2_every_ms
 
 from standup.config.load import load_config
@@ -57,3 +58,53 @@ def test_the_sent_routine_keeps_its_com_x_mean_within_6_mm_recomputed_with_pinoc
     mean = np.trapezoid(com_x, t) / (t[-1] - t[0])
     assert mean == pytest.approx(_metrics()["routine"]["com"]["x_mean_m"], abs=1e-5)
     assert mean <= 0.006
+
+
+def _executed_lost_energy(route_csv: Path) -> float:
+    """Eq. 8 of a route as NAO's joints execute it: scipy's Eq. 2 on a 1 ms grid, read every 10 ms, Pinocchio's
+    RNEA (foot fixed, the URDF as it is), (1/T) trapezoid of tau^T tau over the route."""
+    data = np.genfromtxt(route_csv, delimiter=",", names=True)
+    t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
+    t, q, qd, qdd = eq2_every_ms(load_config(RUN / "config.toml"), Route(t, q), t[-1], every=10)
+    model = pin.buildModelFromUrdf(str(bundled_urdf()))
+    pdata = model.createData()
+    tau = np.array([pin.rnea(model, pdata, a, b, c) for a, b, c in zip(q, qd, qdd)])
+    return float(np.trapezoid(np.sum(tau**2, axis=1), t) / (t[-1] - t[0]))
+
+
+def test_the_sent_routine_meets_the_saving_targets_against_stock_and_the_feasible_optimum():
+    """Issue 12's numbers: >= 28 % electrical and >= 40 % lost-energy saving against the stock routine, >= 70 % of
+    the feasible optimum's lost-energy saving and >= 50 % of its electrical saving; the sent routine's lost energy
+    recomputed from route_4s.csv (scipy's Eq. 2, Pinocchio), the shares recomputed from the three routines' totals."""
+    m = _metrics()
+    learned, stock, best = (m[k]["total"] for k in ("routine", "baseline", "optimal"))
+    assert _executed_lost_energy(RUN / "route_4s.csv") == pytest.approx(learned["lost_energy"], rel=1e-9)
+    for key, saving, share in (("electrical_power_w", 28, 0.5), ("lost_energy", 40, 0.7)):
+        assert 100 * (stock[key] - learned[key]) / stock[key] >= saving, key
+        fraction = (stock[key] - learned[key]) / (stock[key] - best[key])
+        assert fraction == pytest.approx(m["saving_fraction"]["total"][key], abs=1e-9)
+        assert fraction >= share, key
+
+
+def test_the_recorded_sweep_says_what_the_grid_comments_say():
+    """docs/reproduce_nao/calibration.csv (every run of the recorded sweep): its best set is the run's winner with
+    its score, lambda 0.2 (the axis's new bottom) scores below it and most of its runs do not stand, and the
+    [learning] defaults' own set stood in all its runs ([calibration.grid] and [learning] comments)."""
+    import csv
+    from collections import defaultdict
+
+    sets = defaultdict(list)
+    with open(RUN / "calibration.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            sets[(float(r["learning_rate"]), float(r["trace_decay"]), float(r["epsilon_half_life_episodes"]))].append(r)
+    score = {k: np.mean([float(r["reward"]) for r in runs]) for k, runs in sets.items()}
+    protocol = _metrics()["protocol"]
+    winner = tuple(protocol["best_params"][n] for n in PARAMETERS)
+    assert len(sets) == protocol["calibration_sets"] and max(score, key=score.get) == winner
+    assert score[winner] == pytest.approx(protocol["calibration_score"], abs=1e-9)
+    low = [r for k, runs in sets.items() if k[1] == 0.2 for r in runs]
+    assert max(s for k, s in score.items() if k[1] == 0.2) < score[winner]
+    assert sum(r["outcome"] == "stood" for r in low) < len(low) / 2
+    ln = load_config().learning
+    own = sets[(ln.learning_rate, ln.trace_decay, ln.epsilon_half_life_episodes)]
+    assert own and all(r["outcome"] == "stood" for r in own)

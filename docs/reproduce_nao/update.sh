@@ -8,6 +8,7 @@ root="$(cd "$here/../.." && pwd)"
 for f in config.toml metrics.json report.md route_4s.csv route_learned.csv best_spread.json; do
   cp "$run/$f" "$here/$f"
 done
+cp "$run/calibration/calibration.csv" "$here/calibration.csv"  # the sweep: every run of every set
 cp "$run/evaluation/report.md" "$here/evaluation_report.md"
 cp "$run"/evaluation/fig*.png "$here/"
 "$root/.venv/bin/python" "$root/docs/results_block.py"
