@@ -62,7 +62,7 @@ def run_fixture(config: dict) -> dict:
             "route_q": [[float(v).hex() for v in row] for row in r.greedy_route.q],
             "episode_rewards": digest(r.episode_rewards), "episode_steps": digest(r.episode_steps),
             "episode_outcomes": digest(r.episode_outcomes), "q_table": digest(r.q_table),
-            **float_summaries(r)}
+            **float_summaries(r, cfg.learning.initial_q)}
     return runs
 
 
@@ -72,17 +72,19 @@ def run_fixture(config: dict) -> dict:
 #: arrays (episode_rewards, q_table) are kept in the file as recorded but not compared.
 EXACT_FIELDS = ("seed", "params", "trace_kind", "greedy_outcome", "steps_total", "episode_steps",
                 "episode_outcomes")
-FLOAT_FIELDS = ("greedy_reward", "episode_rewards_sum", "episode_rewards_sumsq", "q_table_sum", "q_table_sumsq")
+FLOAT_FIELDS = ("greedy_reward", "episode_rewards_sum", "episode_rewards_sumsq", "q_moved_sum", "q_moved_sumsq")
 FLOAT_RTOL = 1e-12
 
 
-def float_summaries(r) -> dict:
-    """Exactly rounded sums (math.fsum, as float hex) of a run's episode rewards and Q table, and of their squares."""
+def float_summaries(r, initial_q: float) -> dict:
+    """Exactly rounded sums (math.fsum, as float hex) of a run's episode rewards and of how far its Q values
+    moved from ``initial_q`` (most pairs are never visited and keep it), and of their squares."""
     import math
 
-    rewards, q = np.asarray(r.episode_rewards, float).ravel(), np.asarray(r.q_table, float).ravel()
+    rewards = np.asarray(r.episode_rewards, float).ravel()
+    moved = np.asarray(r.q_table, float).ravel() - initial_q
     return {"episode_rewards_sum": math.fsum(rewards).hex(), "episode_rewards_sumsq": math.fsum(rewards**2).hex(),
-            "q_table_sum": math.fsum(q).hex(), "q_table_sumsq": math.fsum(q**2).hex()}
+            "q_moved_sum": math.fsum(moved).hex(), "q_moved_sumsq": math.fsum(moved**2).hex()}
 
 
 def fixture_config() -> dict:

@@ -1,7 +1,8 @@
-"""The learner gives the rewards, routes and Q tables of the implementation before issue 17's speed work
-(a stored sweep; its configuration is pinned in tests/data, not taken from the defaults): what it decided
-(outcomes, steps) bit for bit, its greedy routes and float sums to 1e-12 (they move in their last bits
-with the numerical libraries and the CPU)."""
+"""The learner against a stored sweep (its configuration pinned in tests/data, not taken from the defaults):
+what it decided (outcomes, steps) is still, bit for bit, what the implementation before issue 17's speed work
+decided, and its greedy routes and rewards match that implementation's to 1e-12; the sums of its episode
+rewards and Q values, recorded later by the present learner (the file says when), hold it to 1e-12 too (floats
+move in their last bits with the numerical libraries and the CPU)."""
 
 from __future__ import annotations
 
