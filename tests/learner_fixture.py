@@ -1,4 +1,5 @@
-"""A small sweep's rewards and routes, stored bit for bit, so a faster learner can be held to the old one.
+"""A small sweep's outcomes, steps and routes (bit for bit) and sums of its rewards and Q values, stored so that
+a faster learner can be held to the old one.
 
 ``python tests/learner_fixture.py`` (re)writes ``tests/data/learner_fixture.json`` and the configuration
 it ran with, ``tests/data/learner_fixture.toml`` (every key of the sections a learning run reads, so a
@@ -102,7 +103,8 @@ def main() -> None:
     FIXTURE_TOML.write_text("# Written by tests/learner_fixture.py: the learner's sections as the fixture ran them.\n"
                             + config_to_toml({k: config[k] for k in LEARNER_SECTIONS}))
     runs = run_fixture(fixture_config())
-    FIXTURE_JSON.write_text(json.dumps({"episodes": EPISODES, "runs": runs}, indent=1) + "\n")
+    FIXTURE_JSON.write_text(json.dumps({"episodes": EPISODES, "runs": runs,
+                                        "float_summaries": "recorded with the runs, by the same learner"}, indent=1) + "\n")
     print(f"wrote {FIXTURE_JSON} ({len(runs)} runs) and {FIXTURE_TOML}")
 
 

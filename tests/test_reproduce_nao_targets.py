@@ -78,6 +78,9 @@ def test_the_sent_routine_meets_the_saving_targets_against_stock_and_the_feasibl
     recomputed from route_4s.csv (scipy's Eq. 2, Pinocchio), the shares recomputed from the three routines' totals."""
     m = _metrics()
     learned, stock, best = (m[k]["total"] for k in ("routine", "baseline", "optimal"))
+    optimum = json.loads((RUN.parent / "optimal_nao" / "results.json").read_text())["routes"]["optimal_lost_energy"]
+    assert best["lost_energy"] == pytest.approx(optimum["evaluate"]["lost_energy"]["total"], rel=1e-9)  # its own run
+    assert best["electrical_power_w"] == pytest.approx(optimum["evaluate"]["electrical_power_w"], rel=1e-9)
     assert _executed_lost_energy(RUN / "route_4s.csv") == pytest.approx(learned["lost_energy"], rel=1e-9)
     for key, saving, share in (("electrical_power_w", 28, 0.5), ("lost_energy", 40, 0.7)):
         assert 100 * (stock[key] - learned[key]) / stock[key] >= saving, key
@@ -103,8 +106,31 @@ def test_the_recorded_sweep_says_what_the_grid_comments_say():
     assert len(sets) == protocol["calibration_sets"] and max(score, key=score.get) == winner
     assert score[winner] == pytest.approx(protocol["calibration_score"], abs=1e-9)
     low = [r for k, runs in sets.items() if k[1] == 0.2 for r in runs]
-    assert max(s for k, s in score.items() if k[1] == 0.2) < score[winner]
     assert sum(r["outcome"] == "stood" for r in low) < len(low) / 2
+    all_stood = [score[k] for k, runs in sets.items() if all(r["outcome"] == "stood" for r in runs)]
+    assert max(all_stood) - min(all_stood) < 13 / 5  # one fall (-10 against a stand's ~3) costs more than their spread
     ln = load_config().learning
     own = sets[(ln.learning_rate, ln.trace_decay, ln.epsilon_half_life_episodes)]
     assert own and all(r["outcome"] == "stood" for r in own)
+
+
+def test_under_the_other_root_seeds_only_the_default_meets_every_target():
+    """seeds.json, as defaults.toml's [learning] comment and docs/learner_choices.md describe it: of the four other
+    root seeds none meets every target, two miss the 70 % share of the optimum's lost-energy saving and three the
+    6 mm CoM x mean; their winners include one on the half-life axis's bottom and one on the lambda axis's top."""
+    rows = json.loads((RUN / "seeds.json").read_text())["rows"]
+    grid = load_config().calibration.grid
+    others = [r for r in rows if r["seed"] != 0]
+    assert len(others) == 4 and [r["seed"] for r in rows][0] == 0
+
+    def meets(r):
+        return (r["electrical_saving_pct"] >= 28 and r["lost_energy_saving_pct"] >= 40 and r["lost_energy_share_pct"] >= 70
+                and r["electrical_share_pct"] >= 50 and r["com_x_mean_mm"] <= 6 and r["stood"] >= 0.9 * r["runs"]
+                and r["passed"] >= 0.9 * r["stood"])
+
+    assert meets(rows[0]) and not any(meets(r) for r in others)
+    assert sum(r["lost_energy_share_pct"] < 70 for r in others) == 2
+    assert sum(r["com_x_mean_mm"] > 6 for r in others) == 3
+    winners = [r["best_params"] for r in others]
+    assert any(w["epsilon_half_life_episodes"] == min(grid.epsilon_half_life_episodes) for w in winners)
+    assert any(w["trace_decay"] == max(grid.trace_decay) for w in winners)

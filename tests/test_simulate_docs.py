@@ -94,7 +94,6 @@ def test_the_optimum_under_the_simulations_own_parameters_says_what_the_page_say
     expected += [{**base_params, **single} for single in sens.SINGLES]
     rows = doc["rows"]
     assert [r["params"] for r in rows] == expected
-    assert base_params in expected  # the defaults are one of the runs
     base = rows[expected.index(base_params)]
     recorded = _summary("optimal")["agreement"]
     assert base["eq8_diff_pct"] == pytest.approx(recorded["energy"]["total"]["lost_energy"]["diff_pct"], abs=1e-6)
@@ -109,6 +108,11 @@ def test_the_optimum_under_the_simulations_own_parameters_says_what_the_page_say
              {"rotor_inertia_kg_m2": min(sens.GRID["rotor_inertia_kg_m2"])},
              {"contact_timeconst_s": max(sens.GRID["contact_timeconst_s"])})  # a stiffer servo, lighter rotors, a softer contact
     assert all(abs(rows[expected.index({**base_params, **w})]["eq8_diff_pct"]) > 15 for w in worse)
-    assert any(r["verdict"] == "slipped" for r in rows)
+    assert all(r["eq8_diff_pct"] > 0 for r in rows)  # MuJoCo's lost energy above evaluate's in every run
+    slipped = [r for r in rows if r["verdict"] == "slipped"]
+    softest = max(sens.GRID["contact_timeconst_s"])
+    assert slipped and all(r["params"]["contact_timeconst_s"] == softest for r in slipped)
+    optimum = json.loads((ROOT / "docs" / "optimal_nao" / "results.json").read_text())["routes"]["optimal_lost_energy"]
+    assert optimum["check_passed"]  # our rigid-foot ZMP of the same route keeps standup check's sole margin
     assert all(r["cop_max_abs_diff_m"] > 0.005 for r in rows)
     assert f"Over these {len(rows)} runs" in PAGE.read_text()
