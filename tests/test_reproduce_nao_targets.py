@@ -121,7 +121,7 @@ def test_under_the_other_root_seeds_only_the_default_meets_every_target():
     rows = json.loads((RUN / "seeds.json").read_text())["rows"]
     grid = load_config().calibration.grid
     others = [r for r in rows if r["seed"] != 0]
-    assert len(others) == 4 and [r["seed"] for r in rows][0] == 0
+    assert len(others) == 4 and rows[0]["seed"] == 0
 
     def meets(r):
         return (r["electrical_saving_pct"] >= 28 and r["lost_energy_saving_pct"] >= 40 and r["lost_energy_share_pct"] >= 70
