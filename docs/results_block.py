@@ -301,17 +301,13 @@ def optimum_tables(_: dict) -> str:
 
 def simulate_sensitivity(_: dict) -> str:
     """The optimum in MuJoCo under the simulation's own parameters (docs/simulate_nao/sensitivity.json)."""
-    from standup.config.load import load_config
-
-    sim = load_config().simulate
     keys = ("contact_timeconst_s", "servo_bandwidth_hz", "rotor_inertia_kg_m2", "servo_damping_ratio")
     rows = json.loads((SIMULATE_DIR / "sensitivity.json").read_text())["rows"]
     lines = ["| contact time constant (s) | servo bandwidth (Hz) | rotor inertia (kg m²) | servo damping ratio | "
              "verdict | Eq. 6 | Eq. 8 | CoP - evaluate's ZMP, max (mm) at t (s) | rms (mm) |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        p = {k: r["params"].get(k, getattr(sim, k)) for k in keys}
-        lines.append("| " + " | ".join(f"{p[k]:g}" for k in keys) + f" | {r['verdict']} | {r['eq6_diff_pct']:+.1f} % | "
+        lines.append("| " + " | ".join(f"{r['params'][k]:g}" for k in keys) + f" | {r['verdict']} | {r['eq6_diff_pct']:+.1f} % | "
                      f"{r['eq8_diff_pct']:+.1f} % | {r['cop_max_abs_diff_m'] * 1000:.1f} at "
                      f"{r['cop_max_abs_diff_at_s']:.3f} | {r['cop_rms_diff_m'] * 1000:.1f} |")
     eq8 = [r["eq8_diff_pct"] for r in rows]

@@ -82,16 +82,15 @@ def test_the_optimum_under_the_simulations_own_parameters_says_what_the_page_say
     servo and rotors among them) and beyond three times it for others, the foot slipping in some, the centre of
     pressure more than 5 mm off under every run."""
     import importlib.util
-    import itertools
 
     spec = importlib.util.spec_from_file_location("sensitivity", ROOT / "docs" / "simulate_nao" / "sensitivity.py")
     sens = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(sens)
     doc = json.loads((ROOT / "docs" / "simulate_nao" / "sensitivity.json").read_text())
-    sim = load_config().simulate
-    base_params = {k: getattr(sim, k) for k in sens.GRID}
-    expected = [dict(zip(sens.GRID, v)) for v in itertools.product(*sens.GRID.values())]
-    expected += [{**base_params, **single} for single in sens.SINGLES]
+    base_params = doc["defaults"]
+    assert base_params == sens.defaults(load_config())  # recorded with today's [simulate] defaults
+    expected = sens.combinations(base_params)
+    assert len(expected) == 27 + len(sens.SINGLES) and base_params in expected
     rows = doc["rows"]
     assert [r["params"] for r in rows] == expected
     base = rows[expected.index(base_params)]

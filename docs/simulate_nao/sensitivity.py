@@ -1,7 +1,8 @@
 """The energy optimum in MuJoCo under the contact simulation's own parameters, which no NAO source gives:
-the sole contact's time constant, the servos' PD bandwidth and the rotors' inertia (`[simulate]`). Runs
-`standup simulate docs/optimal_nao/route_optimal_lost_energy.csv` once per combination, from the repository
-root's .venv, and writes docs/simulate_nao/sensitivity.json (then run docs/results_block.py):
+the sole contact's time constant, the servos' PD bandwidth and damping, and the rotors' inertia (`[simulate]`).
+Simulates `docs/optimal_nao/route_optimal_lost_energy.csv` once per combination (`standup.contact.simulation`,
+what `standup simulate` runs, with `[simulate]` overlaid), from the repository root's .venv, and writes
+docs/simulate_nao/sensitivity.json (then run docs/results_block.py):
 
     .venv/bin/python docs/simulate_nao/sensitivity.py
 
@@ -11,12 +12,17 @@ with those parameters, which a measurement on a NAO would have to settle.
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import json
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+from standup.config.load import load_config, overlay
+from standup.contact.run import check_simulate_config
+from standup.contact.simulation import simulate
+from standup.model.route import read_route_csv
+from standup.model.sagittal import SagittalModel
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
@@ -31,49 +37,52 @@ GRID = {"contact_timeconst_s": (0.02, 0.05, 0.005), "servo_bandwidth_hz": (30.0,
 SINGLES = ({"servo_damping_ratio": 0.5}, {"servo_damping_ratio": 2.0})
 
 
-def row(params: dict, summary: dict) -> dict:
-    """One combination's verdict and agreement figures from its summary.json (%, m, s)."""
-    a = summary["agreement"]
-    energy, cop = a["energy"]["total"], a["cop_vs_zmp"]
-    return {"params": params, "verdict": summary["verdict"],
+def defaults(config) -> dict:
+    """The [simulate] values every run starts from: those of GRID and SINGLES in ``config``."""
+    keys = [*GRID, *(k for single in SINGLES for k in single)]
+    return {k: getattr(config.simulate, k) for k in dict.fromkeys(keys)}
+
+
+def combinations(base: dict) -> list[dict]:
+    """Every run's [simulate] values: GRID's product, then each of SINGLES, on ``base``."""
+    return ([{**base, **dict(zip(GRID, values))} for values in itertools.product(*GRID.values())]
+            + [{**base, **single} for single in SINGLES])
+
+
+def row(params: dict, result) -> dict:
+    """One combination's verdict and agreement figures from its simulation result (%, m, s)."""
+    energy, cop = result.agreement["energy"]["total"], result.agreement["cop_vs_zmp"]
+    return {"params": params, "verdict": result.verdict.name,
             "eq6_diff_pct": energy["mean_abs_power_w"]["diff_pct"], "eq8_diff_pct": energy["lost_energy"]["diff_pct"],
             "cop_max_abs_diff_m": cop["max_abs_diff_route_m"], "cop_max_abs_diff_at_s": cop["max_abs_diff_route_at_s"],
             "cop_rms_diff_m": cop["rms_diff_route_m"]}
 
 
-def run(params: dict, work: Path) -> dict:
-    """`standup simulate` of the optimum with ``params`` overlaid on [simulate]; its summary.json."""
-    name = "_".join(f"{v:g}" for v in params.values())
-    overlay = work / f"{name}.toml"
-    overlay.write_text("[simulate]\n" + "".join(f"{k} = {v!r}\n" for k, v in params.items()))
-    out = work / name
-    code = subprocess.run([str(ROOT / ".venv" / "bin" / "standup"), "simulate", str(ROUTE), "--config", str(overlay),
-                           "--out", str(out)], capture_output=True, text=True, check=False).returncode
-    if code > 1:  # 1 is a verdict other than stood, still a result
-        raise SystemExit(f"standup simulate with {params} failed (exit {code})")
-    return json.loads((out / "summary.json").read_text())
-
-
 def code_version() -> str:
-    """The checkout's commit, with "+changes" when standup/ or urdf/ differs from it."""
-    def git(*args):
-        return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=True).stdout.strip()
-
-    return git("rev-parse", "HEAD") + ("+changes" if git("status", "--porcelain", "--", "standup", "urdf") else "")
+    """docs/reproduce_nao/seeds.py's stamp of the checkout (its commit, "+changes" when standup/ or urdf/ differ)."""
+    spec = importlib.util.spec_from_file_location("seeds", ROOT / "docs" / "reproduce_nao" / "seeds.py")
+    seeds = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(seeds)
+    return seeds.code_version()
 
 
 def main() -> int:
-    combos = [dict(zip(GRID, values)) for values in itertools.product(*GRID.values())]
-    combos += [{**dict(zip(GRID, (v[0] for v in GRID.values()))), **single} for single in SINGLES]
-    rows = []
-    with tempfile.TemporaryDirectory(prefix="standup_sensitivity_") as tmp:
-        for k, params in enumerate(combos, 1):
-            print(f"[{k}/{len(combos)}] {params}", file=sys.stderr, flush=True)
-            rows.append(row(params, run(params, Path(tmp))))
+    config, model = load_config(), SagittalModel()
+    route = read_route_csv(ROUTE)
+    base = defaults(config)
+    combos = combinations(base)
+    rows, evaluation = [], None  # evaluate's reading of the route does not depend on [simulate]: made once
+    for k, params in enumerate(combos, 1):
+        print(f"[{k}/{len(combos)}] {params}", file=sys.stderr, flush=True)
+        run_config = overlay(config, {"simulate": params})
+        check_simulate_config(run_config)
+        result = simulate(model, route, run_config, evaluation)
+        evaluation = result.evaluation
+        rows.append(row(params, result))
     OUT.write_text(json.dumps({"definition": "standup simulate of docs/optimal_nao/route_optimal_lost_energy.csv "
                                              "with [simulate] overlaid by params; agreement against standup evaluate",
                                "route": str(ROUTE.relative_to(ROOT)), "code_version": code_version(),
-                               "rows": rows}, indent=1) + "\n")
+                               "defaults": base, "rows": rows}, indent=1) + "\n")
     print(f"wrote {OUT} ({len(rows)} runs)", file=sys.stderr)
     return 0
 
