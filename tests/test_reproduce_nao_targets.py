@@ -18,6 +18,12 @@ from standup.model.sagittal import bundled_urdf
 from standup.protocol.grid import PARAMETERS
 
 RUN = Path(__file__).resolve().parent.parent / "docs" / "reproduce_nao"
+#: Issue 12's figures: savings against the stock routine (%), shares of the feasible optimum's saving (1), the
+#: sent routine's CoM x mean (m), and the shares of the best-of-N runs that stood and of those that pass check (1).
+SAVING_PCT = {"electrical_power_w": 28, "lost_energy": 40}
+SHARE = {"electrical_power_w": 0.5, "lost_energy": 0.7}
+COM_X_MEAN_M = 0.006
+STOOD, PASSED = 0.9, 0.9
 
 
 def _metrics() -> dict:
@@ -41,31 +47,35 @@ def test_at_least_nine_in_ten_best_of_n_runs_stood_counted_from_the_run_list():
     stood = sum(1 for r in runs if r["outcome"] == "stood")
     assert len(runs) == _metrics()["protocol"]["best_runs"] == 50
     assert stood == doc["summary"]["stood"]
-    assert stood >= 0.9 * len(runs)
-    assert sum(1 for r in runs if r["outcome"] == "stood" and r["passed"]) >= 0.9 * stood
+    assert stood >= STOOD * len(runs)
+    assert sum(1 for r in runs if r["outcome"] == "stood" and r["passed"]) >= PASSED * stood
+
+
+def _executed(route_csv: Path):
+    """(t, q, qd, qdd) of a route as NAO's joints execute it, as evaluate reads it: scipy's Eq. 2 on a 1 ms grid,
+    read at the route's 10 ms samples (every tenth step)."""
+    data = np.genfromtxt(route_csv, delimiter=",", names=True)
+    t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
+    executed = eq2_every_ms(load_config(RUN / "config.toml"), Route(t, q), t[-1], every=10)
+    assert np.allclose(executed[0], t, atol=1e-9)
+    return executed
 
 
 def test_the_sent_routine_keeps_its_com_x_mean_within_6_mm_recomputed_with_pinocchio():
-    data = np.genfromtxt(RUN / "route_4s.csv", delimiter=",", names=True)
-    t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
-    # what the joints execute with it as their command (scipy's Eq. 2 on a 1 ms grid), as evaluate reads it
-    t_exec, q = eq2_every_ms(load_config(RUN / "config.toml"), Route(t, q), t[-1], every=10)[:2]
-    assert np.allclose(t_exec, t, atol=1e-9)  # the route's 10 ms samples are every tenth step
+    t, q = _executed(RUN / "route_4s.csv")[:2]
     model = pin.buildModelFromUrdf(str(bundled_urdf()), pin.JointModelFreeFlyer())  # the foot a body too
     pdata = model.createData()
     foot_at_origin = np.array([0, 0, 0, 0, 0, 0, 1.0])
     com_x = np.array([pin.centerOfMass(model, pdata, np.concatenate([foot_at_origin, qi]))[0] for qi in q])
     mean = np.trapezoid(com_x, t) / (t[-1] - t[0])
     assert mean == pytest.approx(_metrics()["routine"]["com"]["x_mean_m"], abs=1e-5)
-    assert mean <= 0.006
+    assert mean <= COM_X_MEAN_M
 
 
 def _executed_lost_energy(route_csv: Path) -> float:
-    """Eq. 8 of a route as NAO's joints execute it: scipy's Eq. 2 on a 1 ms grid, read every 10 ms, Pinocchio's
-    RNEA (foot fixed, the URDF as it is), (1/T) trapezoid of tau^T tau over the route."""
-    data = np.genfromtxt(route_csv, delimiter=",", names=True)
-    t, q = data["t"], np.column_stack([data["ankle"], data["knee"], data["hip"]])
-    t, q, qd, qdd = eq2_every_ms(load_config(RUN / "config.toml"), Route(t, q), t[-1], every=10)
+    """Eq. 8 of a route as NAO's joints execute it (``_executed``): Pinocchio's RNEA (foot fixed, the URDF as it
+    is), (1/T) trapezoid of tau^T tau over the route."""
+    t, q, qd, qdd = _executed(route_csv)
     model = pin.buildModelFromUrdf(str(bundled_urdf()))
     pdata = model.createData()
     tau = np.array([pin.rnea(model, pdata, a, b, c) for a, b, c in zip(q, qd, qdd)])
@@ -82,11 +92,11 @@ def test_the_sent_routine_meets_the_saving_targets_against_stock_and_the_feasibl
     assert best["lost_energy"] == pytest.approx(optimum["evaluate"]["lost_energy"]["total"], rel=1e-9)  # its own run
     assert best["electrical_power_w"] == pytest.approx(optimum["evaluate"]["electrical_power_w"], rel=1e-9)
     assert _executed_lost_energy(RUN / "route_4s.csv") == pytest.approx(learned["lost_energy"], rel=1e-9)
-    for key, saving, share in (("electrical_power_w", 28, 0.5), ("lost_energy", 40, 0.7)):
+    for key, saving in SAVING_PCT.items():
         assert 100 * (stock[key] - learned[key]) / stock[key] >= saving, key
         fraction = (stock[key] - learned[key]) / (stock[key] - best[key])
         assert fraction == pytest.approx(m["saving_fraction"]["total"][key], abs=1e-9)
-        assert fraction >= share, key
+        assert fraction >= SHARE[key], key
 
 
 def test_the_recorded_sweep_says_what_the_grid_comments_say():
@@ -124,13 +134,16 @@ def test_under_the_other_root_seeds_only_the_default_meets_every_target():
     assert len(others) == 4 and rows[0]["seed"] == 0
 
     def meets(r):
-        return (r["electrical_saving_pct"] >= 28 and r["lost_energy_saving_pct"] >= 40 and r["lost_energy_share_pct"] >= 70
-                and r["electrical_share_pct"] >= 50 and r["com_x_mean_mm"] <= 6 and r["stood"] >= 0.9 * r["runs"]
-                and r["passed"] >= 0.9 * r["stood"])
+        return (r["electrical_saving_pct"] >= SAVING_PCT["electrical_power_w"]
+                and r["lost_energy_saving_pct"] >= SAVING_PCT["lost_energy"]
+                and r["lost_energy_share_pct"] >= 100 * SHARE["lost_energy"]
+                and r["electrical_share_pct"] >= 100 * SHARE["electrical_power_w"]
+                and r["com_x_mean_mm"] <= 1000 * COM_X_MEAN_M and r["stood"] >= STOOD * r["runs"]
+                and r["passed"] >= PASSED * r["stood"])
 
     assert meets(rows[0]) and not any(meets(r) for r in others)
-    assert sum(r["lost_energy_share_pct"] < 70 for r in others) == 2
-    assert sum(r["com_x_mean_mm"] > 6 for r in others) == 3
+    assert sum(r["lost_energy_share_pct"] < 100 * SHARE["lost_energy"] for r in others) == 2
+    assert sum(r["com_x_mean_mm"] > 1000 * COM_X_MEAN_M for r in others) == 3
     winners = [r["best_params"] for r in others]
     assert any(w["epsilon_half_life_episodes"] == min(grid.epsilon_half_life_episodes) for w in winners)
     assert any(w["trace_decay"] == max(grid.trace_decay) for w in winners)
